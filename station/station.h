@@ -1,0 +1,65 @@
+/*
+ * station: the composition root (CLI, daemon, pipeline wiring, config,
+ * visit store). This header is shared by the files of station/ only.
+ */
+#ifndef STATION_STATION_H
+#define STATION_STATION_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Exit codes of the `station` CLI and its subcommands. */
+enum st_exit {
+	ST_EXIT_OK = 0,
+	ST_EXIT_FAIL = 1,   /* the work failed (bad data, a stage failed) */
+	ST_EXIT_USAGE = 2,  /* bad command line */
+	ST_EXIT_INPUT = 3,  /* an input file is missing or malformed */
+	ST_EXIT_IO = 4,     /* an output could not be written */
+	ST_EXIT_DEVICE = 5, /* a device could not be used */
+	ST_EXIT_SKIP = 77,  /* tests: nothing to test on this machine */
+};
+
+/* One subcommand: `station NAME ARGS...`. argv[0] is the subcommand name. */
+typedef struct st_command {
+	const char *name;
+	const char *summary; /* one line for `station --help` */
+	int (*run)(int argc, char **argv);
+} st_command;
+
+/* The subcommands, each in its own cmd_*.c file. */
+int st_cmd_boundary(int argc, char **argv);
+int st_cmd_triangulate(int argc, char **argv);
+int st_cmd_quality(int argc, char **argv);
+int st_cmd_export(int argc, char **argv);
+int st_cmd_model(int argc, char **argv);
+
+/*
+ * Atomic file output: write through `writer` to a temporary file in the
+ * same directory, fflush, fsync, rename over `path`, fsync the directory.
+ * `writer` returns 0 or a negative errno / module error. On failure the
+ * temporary file is removed and `path` is untouched; a message naming the
+ * file and the reason goes to err.
+ */
+typedef int (*st_writer_fn)(FILE *f, void *ctx);
+int st_atomic_write(const char *path, st_writer_fn writer, void *ctx,
+		    char *err, size_t err_len);
+
+/*
+ * Versioned output name (the thesis keeps versions for comparison): if
+ * `path` does not exist, it is written to out as is; otherwise the first
+ * free of path.2, path.3, ... Returns 0, or -ENAMETOOLONG.
+ */
+int st_next_version(const char *path, char *out, size_t out_len);
+
+/* Program name for messages ("station"). */
+extern const char *st_progname;
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* STATION_STATION_H */

@@ -1,0 +1,229 @@
+/*
+ * surface: points, boundary generation, McLain triangulation (plain and
+ * constrained by a boundary), quality measures, mesh export.
+ *
+ * Pure C11 + libm. Knows nothing else of the station. Opens no file on its
+ * own initiative: readers and writers take a FILE * the caller opened.
+ * Geometry writes into caller-sized buffers (see the *_bound functions).
+ *
+ * The 2-D projection plane for triangulation is x-y (thesis 3.1); z is depth.
+ * Triangles are counter-clockwise seen from +z.
+ */
+#ifndef SURFACE_SURFACE_H
+#define SURFACE_SURFACE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------- errors */
+
+/*
+ * Fallible functions return 0 or a negative number: a negative errno
+ * (-ENOMEM, -EINVAL, -EIO) or one of these project codes, which lie below
+ * -4096 so they never collide with an errno.
+ */
+#define SURF_ERRORS(X)                                                        \
+	X(SURF_E_TOO_FEW, -5001, "fewer than 3 distinct points")              \
+	X(SURF_E_COLLINEAR, -5002, "all points are collinear")                \
+	X(SURF_E_DUPLICATE, -5003, "coincident (x,y) points")                 \
+	X(SURF_E_NONFINITE, -5004, "non-finite coordinate")                   \
+	X(SURF_E_BOUNDARY, -5005, "boundary is not a simple polygon")         \
+	X(SURF_E_INDEX, -5006, "point index out of range")                    \
+	X(SURF_E_PARSE, -5007, "malformed input")                             \
+	X(SURF_E_CAPACITY, -5008, "output buffer too small")                  \
+	X(SURF_E_EMPTY, -5009, "empty input")
+
+enum surf_error {
+#define SURF_ERROR_ENUM(name, value, text) name = value,
+	SURF_ERRORS(SURF_ERROR_ENUM)
+#undef SURF_ERROR_ENUM
+};
+
+/* A static string for any value returned by this module (errno too). */
+const char *surf_strerror(int err);
+
+/* ------------------------------------------------------------ the types */
+
+typedef struct surf_point {
+	double x, y, z; /* mm, station frame */
+} surf_point;
+
+typedef struct surf_tri {
+	uint32_t v[3]; /* point indices, counter-clockwise seen from +z */
+} surf_tri;
+
+/* A pair found by duplicate detection: `dropped` coincides with `kept`. */
+typedef struct surf_dup {
+	uint32_t dropped, kept;
+} surf_dup;
+
+/* ------------------------------------------------------------ predicates */
+
+/*
+ * Exact adaptive predicates (a floating-point filter, exact expansion
+ * arithmetic when the filter cannot decide).
+ * surf_orient2d: > 0 if a, b, c turn counter-clockwise, < 0 clockwise,
+ * 0 collinear. surf_incircle: > 0 if d lies inside the circle through the
+ * counter-clockwise a, b, c, < 0 outside, 0 cocircular. Only the sign of
+ * the result is meaningful.
+ */
+double surf_orient2d(const double a[2], const double b[2], const double c[2]);
+double surf_incircle(const double a[2], const double b[2], const double c[2],
+		     const double d[2]);
+
+/* ---------------------------------------------------------------- McLain */
+
+/*
+ * Duplicate (coincident x,y) detection. Writes at most `cap` pairs to `out`
+ * (may be NULL when cap is 0) and the total number of pairs to *n_out. The
+ * first point of each group (lowest index) is the one kept.
+ */
+int surf_points_find_duplicates(const surf_point *pts, size_t n_pts,
+				surf_dup *out, size_t cap, size_t *n_out);
+
+typedef struct surf_mclain surf_mclain; /* reusable workspace */
+
+/* Workspace for up to max_pts points. Free with surf_mclain_free. */
+int surf_mclain_new(size_t max_pts, surf_mclain **out);
+void surf_mclain_free(surf_mclain *m); /* accepts NULL */
+
+typedef struct surf_mclain_opts {
+	/* Boundary polygon (point indices, counter-clockwise, not closed: the
+	 * last index joins the first), or NULL for the unconstrained
+	 * triangulation of the convex hull. */
+	const uint32_t *boundary;
+	size_t n_boundary;
+	/* Points to leave out (the technician's deletions), or NULL. */
+	const uint32_t *deleted;
+	size_t n_deleted;
+	/* Nonzero: coincident points are an error (SURF_E_DUPLICATE) instead
+	 * of being reported and left out. */
+	int strict;
+} surf_mclain_opts;
+
+typedef struct surf_mclain_report {
+	size_t n_used;       /* points that took part */
+	size_t n_duplicates; /* coincident points left out */
+	size_t n_outside;    /* points outside the boundary, left out */
+	size_t n_hull;       /* unconstrained: points on the hull boundary */
+	uint32_t first_duplicate; /* valid when n_duplicates > 0 */
+	uint32_t first_duplicate_of;
+} surf_mclain_report;
+
+/* Triangles a run on n points can produce at most: 2n - 5 (0 for n < 3). */
+size_t surf_mclain_bound(size_t n_pts);
+
+/*
+ * McLain's triangulation (thesis 3.2-3.5, Appendix A.1/A.2). Writes the
+ * triangles to `tris` (capacity `cap`, surf_mclain_bound(n_pts) always
+ * suffices) and their count to *n_tris. `opts` and `report` may be NULL.
+ * Terminates on every input. Errors: SURF_E_TOO_FEW, SURF_E_COLLINEAR,
+ * SURF_E_DUPLICATE (strict), SURF_E_NONFINITE, SURF_E_BOUNDARY,
+ * SURF_E_INDEX, SURF_E_CAPACITY, -ENOMEM.
+ */
+int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
+		    const surf_mclain_opts *opts, surf_tri *tris, size_t cap,
+		    size_t *n_tris, surf_mclain_report *report);
+
+/* ------------------------------------------------------------- boundary */
+
+typedef struct surf_boundary_opts {
+	unsigned rows, cols; /* grid resolution; 0, 0 = default from n */
+	double angle_deg;    /* angle constraint threshold; 0 = 90 */
+} surf_boundary_opts;
+
+typedef struct surf_boundary_report {
+	unsigned rows, cols; /* the resolution used */
+	size_t n_preliminary; /* vertices before the angle constraint */
+	size_t n_repaired;    /* crossings found and repaired */
+} surf_boundary_report;
+
+/* Vertices a boundary of n points can have at most (n). */
+size_t surf_boundary_bound(size_t n_pts);
+
+/*
+ * Boundary generation (thesis 3.5.3): a simple polygon of point indices,
+ * counter-clockwise seen from +z. `deleted` (may be NULL) are left out.
+ */
+int surf_boundary_generate(const surf_point *pts, size_t n_pts,
+			   const uint32_t *deleted, size_t n_deleted,
+			   const surf_boundary_opts *opts, uint32_t *out,
+			   size_t cap, size_t *n_out,
+			   surf_boundary_report *report);
+
+/*
+ * The boundary from projector labels: the outer contour of the labelled
+ * lattice. labels[2*i], labels[2*i+1] = row, col of point i (-1 = none).
+ */
+int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
+			      size_t n_pts, uint32_t *out, size_t cap,
+			      size_t *n_out);
+
+/*
+ * Checks that `idx` is a simple counter-clockwise polygon over `pts`.
+ * On SURF_E_BOUNDARY, *seg_a and *seg_b (may be NULL) name the positions in
+ * idx of the first two segments that cross (or the repeated vertex).
+ */
+int surf_boundary_check(const surf_point *pts, size_t n_pts,
+			const uint32_t *idx, size_t n_idx, size_t *seg_a,
+			size_t *seg_b);
+
+/* -------------------------------------------------------------- quality */
+
+typedef struct surf_quality {
+	size_t n_tris;
+	double angle_ratio_2d; /* mean smallest/largest angle, x-y plane */
+	double angle_ratio_3d; /* the same on the 3-D surface */
+	double area_2d, area_3d; /* mm^2 */
+} surf_quality;
+
+int surf_quality_compute(const surf_point *pts, size_t n_pts,
+			 const surf_tri *tris, size_t n_tris,
+			 surf_quality *out);
+
+/* --------------------------------------------------------------- export */
+
+/* Writers to a FILE * the caller opened (binary mode for PLY/STL). */
+int surf_export_ply(FILE *f, const surf_point *pts, size_t n_pts,
+		    const surf_tri *tris, size_t n_tris, int binary);
+int surf_export_obj(FILE *f, const surf_point *pts, size_t n_pts,
+		    const surf_tri *tris, size_t n_tris);
+int surf_export_stl(FILE *f, const surf_point *pts, size_t n_pts,
+		    const surf_tri *tris, size_t n_tris);
+
+/* -------------------------------------------------------------- readers */
+
+/*
+ * Readers of the visit formats (SPEC section 3). `name` is used in messages
+ * only. On error they return SURF_E_PARSE (or -ENOMEM, -EIO, SURF_E_EMPTY,
+ * SURF_E_INDEX, SURF_E_NONFINITE) and write "name:line: reason" to err.
+ * Arrays are malloc'd; the caller frees them with free().
+ */
+int surf_points_read(FILE *f, const char *name, surf_point **pts,
+		     size_t *n_pts, char *err, size_t err_len);
+/* One index per line, each < n_pts, no index twice. */
+int surf_indices_read(FILE *f, const char *name, size_t n_pts, uint32_t **idx,
+		      size_t *n_idx, char *err, size_t err_len);
+/* "i j k" per line, each < n_pts, three distinct. */
+int surf_tris_read(FILE *f, const char *name, size_t n_pts, surf_tri **tris,
+		   size_t *n_tris, char *err, size_t err_len);
+/* "row col" per line (-1 -1 = unlabelled); exactly n_pts lines. */
+int surf_labels_read(FILE *f, const char *name, size_t n_pts,
+		     int32_t **labels, char *err, size_t err_len);
+
+/* Writers of the same formats. */
+int surf_points_write(FILE *f, const surf_point *pts, size_t n_pts);
+int surf_indices_write(FILE *f, const uint32_t *idx, size_t n_idx);
+int surf_tris_write(FILE *f, const surf_tri *tris, size_t n_tris);
+int surf_labels_write(FILE *f, const int32_t *labels, size_t n_pts);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SURFACE_SURFACE_H */
