@@ -1,0 +1,221 @@
+/*
+ * calib: the station model (camera + projector as an inverse camera +
+ * per-dot ray table + station frame), its calibration file, and the
+ * calibration estimation (calib/estimate.c, declared further down).
+ *
+ * A compute module: data in, data out, no globals, no threads. The only
+ * functions that touch the file system are calib_station_load and
+ * calib_station_save, and they only do what their names say.
+ *
+ * Conventions
+ * - Camera frame: OpenCV's (x right, y down, z forward along the optical
+ *   axis), mm. Image pixels: OpenCV's (u right, v down, the centre of the
+ *   top-left pixel at (0, 0)).
+ * - Station frame (SPEC section 3): X_s = R_s X_c + t_s. Default R_s =
+ *   diag(1, -1, -1), t_s = 0 (camera frame with y and z negated: x right,
+ *   y up, z toward the camera). A reference pose may replace it.
+ * - Projector "image": grid coordinates, u = column, v = row of the dot
+ *   (dot (row, col) sits at projector pixel (col, row)). Its model is a
+ *   pinhole + distortion like the camera's, with the pose of the camera
+ *   in the projector frame: X_p = R X_c + t.
+ * - Depth: the camera-frame z of a point, mm (> 0 in front of the camera).
+ * - Matrices are row-major double[9]; distortion is OpenCV's order
+ *   (k1, k2, p1, p2, k3).
+ */
+#ifndef CALIB_CALIB_H
+#define CALIB_CALIB_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Project-specific errors (below -4096, never an errno; cv uses -6xxx). */
+#define CALIB_ERRORS(X)                                                        \
+	X(CALIB_E_FILE, -7001, "calibration file malformed")                   \
+	X(CALIB_E_KEY, -7002, "calibration file: key missing or invalid")      \
+	X(CALIB_E_RANGE, -7003, "point not in front of the camera or projector") \
+	X(CALIB_E_DOT, -7004, "dot label outside the projector grid")          \
+	X(CALIB_E_SIZE, -7005, "image size differs from the calibration")      \
+	X(CALIB_E_BOARD, -7006, "chessboard not found")                        \
+	X(CALIB_E_DATA, -7007, "too little usable calibration data")           \
+	X(CALIB_E_DEGENERATE, -7008, "calibration data degenerate")            \
+	X(CALIB_E_LABEL, -7009, "dots could not be labelled")
+
+enum calib_error {
+#define CALIB_ERROR_ENUM(name, value, text) name = value,
+	CALIB_ERRORS(CALIB_ERROR_ENUM)
+#undef CALIB_ERROR_ENUM
+};
+
+/* Text for a calib, cv or errno code (never NULL, static storage). */
+const char *calib_strerror(int err);
+
+/* ---- The model ------------------------------------------------------- */
+
+typedef struct calib_camera {
+	int width, height;  /* image size, pixels */
+	double K[9];        /* fx 0 cx / 0 fy cy / 0 0 1 */
+	double dist[5];     /* k1 k2 p1 p2 k3 */
+} calib_camera;
+
+typedef struct calib_projector {
+	int rows, cols;               /* the dot grid */
+	int marker_row, marker_col;   /* the reference marker's dot */
+	char marker_kind[32];         /* as described by the capture, "" if unknown */
+	double K[9];                  /* in grid units (see conventions) */
+	double dist[5];
+	double R[9];                  /* X_p = R X_c + t */
+	double t[3];                  /* mm */
+} calib_projector;
+
+/*
+ * One dot's ray, camera frame: points origin + s * dir (|dir| = 1,
+ * pointing away from the projector). Valid when the dot was seen on at
+ * least two poses at different depths; otherwise the pinhole model is
+ * used.
+ */
+typedef struct calib_ray {
+	double origin[3];
+	double dir[3];
+	int n_poses;   /* poses the dot was measured on */
+	double rms_mm; /* RMS distance of its measured points from the ray */
+	int valid;
+} calib_ray;
+
+/* Figures of the calibration that produced the model (informative). */
+typedef struct calib_figures {
+	int n_poses;                /* station poses used (0: camera only) */
+	double camera_rms_px;       /* camera reprojection RMS, px */
+	double projector_rms;       /* projector reprojection RMS, grid units */
+	double projector_rms_px;    /* the same expressed in camera px */
+	double holdout_model_mm;    /* 3-D RMS on the held-out pose, pinhole model */
+	double holdout_rays_mm;     /* 3-D RMS on the held-out pose, ray table */
+} calib_figures;
+
+typedef struct calib_station {
+	calib_camera camera;
+	int has_projector;          /* 0: camera-only calibration */
+	calib_projector projector;
+	calib_ray *rays;            /* rows*cols entries, index row*cols + col,
+				     * owned (malloc); NULL if no table */
+	size_t n_rays;
+	double station_R[9];        /* X_s = station_R X_c + station_t */
+	double station_t[3];
+	int has_reference_pose;     /* 0: the default station frame */
+	calib_figures figures;
+} calib_station;
+
+/*
+ * Sets *st to a camera-less identity model with the default station frame
+ * and no projector or rays (a starting point for filling in by hand).
+ */
+void calib_station_init(calib_station *st);
+/* Frees the ray table and zeroes *st. Accepts NULL. */
+void calib_station_free(calib_station *st);
+/* Deep copy into *out (caller frees with calib_station_free). */
+int calib_station_copy(const calib_station *st, calib_station *out);
+
+/*
+ * The calibration file: OpenCV FileStorage YAML with the camera part in
+ * OpenCV's own names (camera_matrix, distortion_coefficients,
+ * image_width, image_height) and the nodes `projector` (a map),
+ * `ray_table` (a (rows*cols) x 8 matrix: ox oy oz dx dy dz n_poses
+ * rms_mm), `station_frame` (a map with R, t, reference_pose) and
+ * `calibration` (the figures). See docs/calibration.md.
+ *
+ * calib_station_parse reads from memory; `name` (e.g. the file path) is
+ * used in messages only. A camera-only file (OpenCV's own output) parses
+ * with has_projector = 0. On failure *out is zeroed and err names the key.
+ */
+int calib_station_parse(const char *text, size_t len, const char *name,
+			calib_station *out, char *err, size_t err_len);
+/* Formats into a malloc'd NUL-terminated text (caller frees with free()). */
+int calib_station_format(const calib_station *st, char **text, size_t *len,
+			 char *err, size_t err_len);
+/* Reads and parses the file at `path`. */
+int calib_station_load(const char *path, calib_station *out, char *err,
+		       size_t err_len);
+/*
+ * Formats and writes `path` atomically (temporary file in the same
+ * directory, fsync, rename): the old file stays intact on failure.
+ */
+int calib_station_save(const calib_station *st, const char *path, char *err,
+		       size_t err_len);
+
+/* Checks that an image of width x height is what the camera model expects. */
+int calib_camera_check_size(const calib_camera *cam, int width, int height,
+			    char *err, size_t err_len);
+
+/*
+ * Camera model, pure functions. `uv` arrays hold n (u, v) pairs.
+ * calib_camera_undistort: distorted pixels -> undistorted pixels (the
+ * ideal pinhole image, same K); in-place allowed. calib_camera_distort:
+ * the inverse.
+ */
+void calib_camera_undistort(const calib_camera *cam, const double *uv_in,
+			    size_t n, double *uv_out);
+void calib_camera_distort(const calib_camera *cam, const double *uv_in,
+			  size_t n, double *uv_out);
+
+/*
+ * The camera ray through an undistorted pixel (u, v), station frame:
+ * origin (the camera centre) and unit direction (away from the camera).
+ */
+void calib_camera_ray(const calib_station *st, double u, double v,
+		      double origin[3], double dir[3]);
+/*
+ * Projects a station-frame point to the (distorted) camera image.
+ * Returns CALIB_E_RANGE if the point is not in front of the camera.
+ */
+int calib_station_project(const calib_station *st, const double xs[3],
+			  double uv[2]);
+
+/* Station <-> camera frame. */
+void calib_station_to_camera(const calib_station *st, const double xs[3],
+			     double xc[3]);
+void calib_camera_to_station(const calib_station *st, const double xc[3],
+			     double xs[3]);
+
+/*
+ * The projector ray of dot (row, col), station frame: from the ray table
+ * if the entry is valid, else the pinhole model. |dir| = 1. Returns
+ * CALIB_E_DOT outside the grid, -EINVAL without a projector.
+ * calib_projector_ray_model always uses the pinhole model.
+ */
+int calib_projector_ray(const calib_station *st, int row, int col,
+			double origin[3], double dir[3]);
+int calib_projector_ray_model(const calib_station *st, double row, double col,
+			      double origin[3], double dir[3]);
+
+/*
+ * Where dot (row, col) appears in the (distorted) camera image when it
+ * falls on a surface at camera depth `depth_mm`; the 3-D point (station
+ * frame) is returned in xs if non-NULL. CALIB_E_RANGE if the ray never
+ * reaches that depth in front of the camera.
+ */
+int calib_dot_predict(const calib_station *st, int row, int col,
+		      double depth_mm, double uv[2], double xs[3]);
+/*
+ * The epipolar curve of dot (row, col): n >= 2 image points (distorted
+ * pixels, 2n doubles into uv) for depths evenly spaced from depth_min to
+ * depth_max (mm). Returns the number of points written (points whose
+ * depth is unreachable are skipped), or a negative error.
+ */
+int calib_dot_epipolar(const calib_station *st, int row, int col,
+		       double depth_min, double depth_max, size_t n,
+		       double *uv);
+
+/*
+ * Intersection of the ray (o, d) with the plane n . x = c; returns 0 and
+ * the point, or CALIB_E_RANGE if parallel or behind the origin.
+ */
+int calib_ray_plane(const double o[3], const double d[3], const double n[3],
+		    double c, double x[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CALIB_CALIB_H */
