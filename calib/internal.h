@@ -1,0 +1,37 @@
+/*
+ * calib/internal.h: helpers shared by the files of calib/ only.
+ */
+#ifndef CALIB_INTERNAL_H
+#define CALIB_INTERNAL_H
+
+#include "calib/calib.h"
+
+#include <stdarg.h>
+#include <stddef.h>
+
+void calib_set_err(char *err, size_t err_len, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
+/* Small 3-vector / 3x3 helpers (row-major). */
+void m3_mul_v(const double m[9], const double v[3], double out[3]);
+void m3t_mul_v(const double m[9], const double v[3], double out[3]);
+void m3_mul(const double a[9], const double b[9], double out[9]);
+void m3_transpose(const double m[9], double out[9]);
+double v3_dot(const double a[3], const double b[3]);
+double v3_norm(const double a[3]);
+void v3_cross(const double a[3], const double b[3], double out[3]);
+void v3_normalize(double a[3]);
+/* Rodrigues vector <-> rotation matrix. */
+void rodrigues_to_matrix(const double r[3], double R[9]);
+void matrix_to_rodrigues(const double R[9], double r[3]);
+/* Symmetric 3x3 eigen-decomposition (Jacobi): values ascending, vectors as columns. */
+void sym3_eigen(const double A[9], double w[3], double V[9]);
+
+/* Projection of a camera-frame (or projector-frame) point with a pinhole + distortion model. */
+void model_project(const double K[9], const double dist[5], const double x[3],
+		   double uv[2]);
+/* Undistorts a pixel to a normalised ray direction (x, y, 1). */
+void model_unproject(const double K[9], const double dist[5], double u,
+		     double v, double xy[2]);
+
+#endif /* CALIB_INTERNAL_H */
