@@ -1,0 +1,737 @@
+/*
+ * reconstruct: dot detection on `dots - ambient`.
+ *
+ * 1. Background and noise per tile (median and MAD of a sparse sample),
+ *    interpolated bilinearly into a per-pixel threshold.
+ * 2. One pass over the rows: pixels above threshold become runs, joined
+ *    into 8-connected components by union-find; component statistics.
+ * 3. Rejection by area, peak and shape (the axes of the second moments).
+ * 4. Sub-pixel centroid: an adaptive Gaussian-weighted centroid (the
+ *    weight's width follows the dot's, the step is the one that makes a
+ *    Gaussian dot converge to its centre), on the window minus the median
+ *    of a ring around it. Symmetric dots give unbiased centres whatever
+ *    the background slope within the window.
+ * 5. The reference marker: the dot whose flux stands out most against the
+ *    median flux of its neighbours.
+ */
+#include "reconstruct/internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+float rec_select(float *a, size_t n, size_t k)
+{
+	size_t lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		float pivot = a[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				float t = a[i];
+
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+/* Pixel access on either depth. */
+static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
+			    int y)
+{
+	if (d->depth == 8) {
+		const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
+		float v = pd[x];
+
+		if (a) {
+			const uint8_t *pa = (const uint8_t *)a->data +
+					    (size_t)y * a->stride;
+			v -= pa[x];
+		}
+		return v;
+	} else {
+		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
+							(size_t)y * d->stride);
+		float v = pd[x];
+
+		if (a) {
+			const uint16_t *pa = (const uint16_t *)((const uint8_t *)a->data +
+								(size_t)y * a->stride);
+			v -= pa[x];
+		}
+		return v;
+	}
+}
+
+/* One row of dots - ambient into out[0..w-1]. */
+static void row_diff(const cvw_image *d, const cvw_image *a, int y, int w,
+		     float *out)
+{
+	int x;
+
+	if (d->depth == 8) {
+		const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
+
+		if (a) {
+			const uint8_t *pa = (const uint8_t *)a->data +
+					    (size_t)y * a->stride;
+
+			for (x = 0; x < w; x++)
+				out[x] = (float)((int)pd[x] - (int)pa[x]);
+		} else {
+			for (x = 0; x < w; x++)
+				out[x] = (float)pd[x];
+		}
+	} else {
+		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
+							(size_t)y * d->stride);
+
+		if (a) {
+			const uint16_t *pa = (const uint16_t *)((const uint8_t *)a->data +
+								(size_t)y * a->stride);
+
+			for (x = 0; x < w; x++)
+				out[x] = (float)((int)pd[x] - (int)pa[x]);
+		} else {
+			for (x = 0; x < w; x++)
+				out[x] = (float)pd[x];
+		}
+	}
+}
+
+/* Background and noise of every tile, then the interpolated rows. */
+static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
+{
+	const int T = s->tile, step = T >= 64 ? 4 : 2;
+	int tx, ty, x, y;
+
+	for (ty = 0; ty < s->nty; ty++) {
+		for (tx = 0; tx < s->ntx; tx++) {
+			int x0 = tx * T, y0 = ty * T;
+			int x1 = x0 + T < s->w ? x0 + T : s->w;
+			int y1 = y0 + T < s->h ? y0 + T : s->h;
+			size_t n = 0, i;
+			float med, mad;
+
+			for (y = y0 + step / 2; y < y1; y += step)
+				for (x = x0 + step / 2; x < x1; x += step)
+					s->samp[n++] = px_diff(d, a, x, y);
+			if (!n) {
+				s->samp[n++] = px_diff(d, a, x0, y0);
+			}
+			med = rec_select(s->samp, n, n / 2);
+			for (i = 0; i < n; i++)
+				s->samp[i] = fabsf(s->samp[i] - med);
+			mad = rec_select(s->samp, n, n / 2) * 1.4826f;
+			if (mad < s->o.min_noise)
+				mad = (float)s->o.min_noise;
+			s->tile_bg[ty * s->ntx + tx] = med;
+			s->tile_sig[ty * s->ntx + tx] = mad;
+		}
+	}
+	/* Along x: linear between tile centres, constant beyond. */
+	for (ty = 0; ty < s->nty; ty++) {
+		for (x = 0; x < s->w; x++) {
+			double fx = (x + 0.5) / T - 0.5;
+			int t0 = (int)floor(fx);
+			double f = fx - t0;
+			int ta, tb;
+			float bg, sg;
+
+			if (t0 < 0) {
+				ta = tb = 0;
+				f = 0;
+			} else if (t0 >= s->ntx - 1) {
+				ta = tb = s->ntx - 1;
+				f = 0;
+			} else {
+				ta = t0;
+				tb = t0 + 1;
+			}
+			bg = (float)((1 - f) * s->tile_bg[ty * s->ntx + ta] +
+				     f * s->tile_bg[ty * s->ntx + tb]);
+			sg = (float)((1 - f) * s->tile_sig[ty * s->ntx + ta] +
+				     f * s->tile_sig[ty * s->ntx + tb]);
+			s->bg_rows[(size_t)ty * s->w + x] = bg;
+			s->thr_rows[(size_t)ty * s->w + x] =
+				bg + (float)s->o.thresh_sigma * sg;
+		}
+	}
+}
+
+/* Interpolation weights along y for row y: rows ta, tb, fraction f. */
+static void ylerp(const rec_session *s, int y, int *ta, int *tb, float *f)
+{
+	double fy = (y + 0.5) / s->tile - 0.5;
+	int t0 = (int)floor(fy);
+
+	if (t0 < 0) {
+		*ta = *tb = 0;
+		*f = 0;
+	} else if (t0 >= s->nty - 1) {
+		*ta = *tb = s->nty - 1;
+		*f = 0;
+	} else {
+		*ta = t0;
+		*tb = t0 + 1;
+		*f = (float)(fy - t0);
+	}
+}
+
+static float bg_at(const rec_session *s, int x, int y)
+{
+	int ta, tb;
+	float f;
+
+	ylerp(s, y, &ta, &tb, &f);
+	return (1 - f) * s->bg_rows[(size_t)ta * s->w + x] +
+	       f * s->bg_rows[(size_t)tb * s->w + x];
+}
+
+static float sig_at(const rec_session *s, int x, int y)
+{
+	int tx = x / s->tile, ty = y / s->tile;
+
+	return s->tile_sig[ty * s->ntx + tx];
+}
+
+static int32_t uf_find(struct rec_run *r, int32_t i)
+{
+	while (r[i].parent != i) {
+		r[i].parent = r[r[i].parent].parent;
+		i = r[i].parent;
+	}
+	return i;
+}
+
+static void uf_union(struct rec_run *r, int32_t a, int32_t b)
+{
+	a = uf_find(r, a);
+	b = uf_find(r, b);
+	if (a < b)
+		r[b].parent = a;
+	else if (b < a)
+		r[a].parent = b;
+}
+
+/* Threshold pass: runs and their union-find. */
+static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
+		   char *err, size_t err_len)
+{
+	const int w = s->w;
+	size_t prev0 = 0, prev1 = 0; /* runs of the previous row */
+	int y, x, ta, tb;
+	float f;
+
+	s->n_runs = 0;
+	for (y = 0; y < s->h; y++) {
+		const float *A, *B;
+		size_t cur0 = s->n_runs, p = prev0;
+
+		ylerp(s, y, &ta, &tb, &f);
+		A = s->thr_rows + (size_t)ta * w;
+		B = s->thr_rows + (size_t)tb * w;
+		row_diff(d, a, y, w, s->rowdiff);
+		for (x = 0; x < w; x++)
+			s->mask[x] = s->rowdiff[x] > A[x] + f * (B[x] - A[x]);
+		memset(s->mask + w, 0, 16);
+		x = 0;
+		while (x < w) {
+			uint64_t word;
+			int x0;
+
+			memcpy(&word, s->mask + x, 8);
+			if (!word) {
+				x += 8;
+				continue;
+			}
+			while (!s->mask[x])
+				x++;
+			if (x >= w)
+				break;
+			x0 = x;
+			while (x < w && s->mask[x])
+				x++;
+			if (s->n_runs >= s->run_cap) {
+				snprintf(err, err_len,
+					 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
+					 s->run_cap);
+				return REC_E_CAPACITY;
+			}
+			{
+				struct rec_run *r = &s->runs[s->n_runs];
+				int32_t me = (int32_t)s->n_runs++;
+
+				r->y = y;
+				r->x0 = x0;
+				r->x1 = x - 1;
+				r->parent = me;
+				/* 8-connected overlap with the previous row */
+				while (p < prev1 && s->runs[p].x1 < x0 - 1)
+					p++;
+				{
+					size_t q = p;
+
+					while (q < prev1 && s->runs[q].x0 <= x) {
+						uf_union(s->runs, (int32_t)q, me);
+						q++;
+					}
+				}
+			}
+		}
+		prev0 = cur0;
+		prev1 = s->n_runs;
+	}
+	return 0;
+}
+
+/* Components: resolve roots, accumulate statistics. */
+static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
+			 int *overflow)
+{
+	size_t i, n = 0;
+
+	*overflow = 0;
+	for (i = 0; i < s->n_runs; i++) {
+		struct rec_run *r = &s->runs[i];
+
+		if (r->parent == (int32_t)i) {
+			if (n >= s->comp_cap) {
+				*overflow = 1;
+				return n;
+			}
+			memset(&s->comps[n], 0, sizeof(s->comps[n]));
+			s->comps[n].xmin = r->x0;
+			s->comps[n].xmax = r->x1;
+			s->comps[n].ymin = r->y;
+			s->comps[n].ymax = r->y;
+			s->comps[n].peak = -1e30f;
+			r->parent = -(int32_t)n - 1; /* root marks its component */
+			n++;
+		} else {
+			int32_t root = r->parent;
+
+			/* parents point to lower indices, already resolved */
+			while (root >= 0)
+				root = s->runs[root].parent;
+			r->parent = root;
+		}
+	}
+	for (i = 0; i < s->n_runs; i++) {
+		const struct rec_run *r = &s->runs[i];
+		struct rec_comp *c = &s->comps[-r->parent - 1];
+		float bg = bg_at(s, (r->x0 + r->x1) / 2, r->y);
+		int x;
+
+		if (r->x0 < c->xmin)
+			c->xmin = r->x0;
+		if (r->x1 > c->xmax)
+			c->xmax = r->x1;
+		if (r->y > c->ymax)
+			c->ymax = r->y;
+		c->area += r->x1 - r->x0 + 1;
+		for (x = r->x0; x <= r->x1; x++) {
+			float v = px_diff(d, a, x, r->y) - bg;
+
+			if (v > c->peak) {
+				c->peak = v;
+				c->px = x;
+				c->py = r->y;
+			}
+			if (v > 0) {
+				c->sum += v;
+				c->sx += v * x;
+				c->sy += v * r->y;
+				c->sxx += (double)v * x * x;
+				c->syy += (double)v * r->y * r->y;
+				c->sxy += (double)v * x * r->y;
+			}
+		}
+	}
+	return n;
+}
+
+/*
+ * Sub-pixel centroid by the adaptive Gaussian-weighted centroid. Returns 0
+ * and fills the dot, or -1 if it does not converge to a positive blob.
+ */
+static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
+		  double u0, double v0, double sig0, double fixed_sw,
+		  rec_dot *dot)
+{
+	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
+	double S0 = 0;
+	double b;
+	int it;
+
+	/* local background: median of a ring outside the dot */
+	{
+		double rin = 3.5 * sig0 + 1.0, rout = rin + 1.5;
+		int R = (int)ceil(rout), x, y;
+		int cx = (int)lround(u0), cy = (int)lround(v0);
+		size_t n = 0;
+
+		for (y = cy - R; y <= cy + R; y++) {
+			if (y < 0 || y >= s->h)
+				continue;
+			for (x = cx - R; x <= cx + R; x++) {
+				double r2 = (double)(x - cx) * (x - cx) +
+					    (double)(y - cy) * (y - cy);
+
+				if (x < 0 || x >= s->w || r2 < rin * rin ||
+				    r2 > rout * rout || n >= s->ring_cap)
+					continue;
+				s->ring[n++] = px_diff(d, a, x, y);
+			}
+		}
+		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
+	}
+
+	for (it = 0; it < 12; it++) {
+		double S1x = 0, S1y = 0, S2 = 0, Sxx = 0, Syy = 0, Sxy = 0;
+		double inv = 1.0 / (2 * sw * sw), M, du, dv;
+		int R = (int)ceil(3.0 * sw), x, y;
+		int cx = (int)lround(u), cy = (int)lround(v);
+
+		S0 = 0;
+		for (y = cy - R; y <= cy + R; y++) {
+			double dy = y - v;
+
+			if (y < 0 || y >= s->h)
+				continue;
+			for (x = cx - R; x <= cx + R; x++) {
+				double dx = x - u, wgt, I;
+
+				if (x < 0 || x >= s->w)
+					continue;
+				wgt = exp(-(dx * dx + dy * dy) * inv);
+				I = (px_diff(d, a, x, y) - b) * wgt;
+				S0 += I;
+				S1x += I * dx;
+				S1y += I * dy;
+				Sxx += I * dx * dx;
+				Syy += I * dy * dy;
+				Sxy += I * dx * dy;
+			}
+		}
+		if (S0 <= 0)
+			return -1;
+		(void)Sxy;
+		/* second moment of the product Gaussian -> the dot's width */
+		M = (Sxx + Syy) / (2 * S0) -
+		    (S1x * S1x + S1y * S1y) / (2 * S0 * S0);
+		if (M > 0 && M < 0.95 * sw * sw)
+			sd = sqrt(M * sw * sw / (sw * sw - M));
+		else if (M >= 0.95 * sw * sw)
+			sd = 2 * sw;
+		if (sd < 0.5)
+			sd = 0.5;
+		if (sd > 8)
+			sd = 8;
+		du = S1x / S0 * (sw * sw + sd * sd) / (sw * sw);
+		dv = S1y / S0 * (sw * sw + sd * sd) / (sw * sw);
+		S2 = S0 * (sw * sw + sd * sd) / (sw * sw);
+		u += du;
+		v += dv;
+		(void)S2;
+		if (fabs(u - u0) > 3 + 2 * sig0 || fabs(v - v0) > 3 + 2 * sig0)
+			return -1;
+		if (fabs(du) < 1e-4 && fabs(dv) < 1e-4 &&
+		    (fixed_sw > 0 || fabs(sd - sw) < 0.01))
+			break;
+		if (fixed_sw <= 0)
+			sw = sd;
+	}
+	dot->u = u;
+	dot->v = v;
+	dot->sigma = sd;
+	/* total flux of a Gaussian from its weighted sum */
+	dot->flux = S0 * (sw * sw + sd * sd) / (sw * sw);
+	return 0;
+}
+
+void rec_hash_build(rec_session *s)
+{
+	size_t i;
+
+	for (i = 0; i < (size_t)s->gw * s->gh; i++)
+		s->ghead[i] = -1;
+	for (i = 0; i < s->n_dots; i++) {
+		int gx = (int)(s->dots[i].u / s->gcell);
+		int gy = (int)(s->dots[i].v / s->gcell);
+
+		gx = gx < 0 ? 0 : gx >= s->gw ? s->gw - 1 : gx;
+		gy = gy < 0 ? 0 : gy >= s->gh ? s->gh - 1 : gy;
+		s->gnext[i] = s->ghead[gy * s->gw + gx];
+		s->ghead[gy * s->gw + gx] = (int32_t)i;
+	}
+}
+
+int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
+			 int32_t skip, double *dist)
+{
+	int gx0 = (int)floor((u - r) / s->gcell), gx1 = (int)floor((u + r) / s->gcell);
+	int gy0 = (int)floor((v - r) / s->gcell), gy1 = (int)floor((v + r) / s->gcell);
+	double best = r * r;
+	int32_t bi = -1;
+	int gx, gy;
+
+	gx0 = gx0 < 0 ? 0 : gx0;
+	gy0 = gy0 < 0 ? 0 : gy0;
+	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
+	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
+	for (gy = gy0; gy <= gy1; gy++)
+		for (gx = gx0; gx <= gx1; gx++) {
+			int32_t i;
+
+			for (i = s->ghead[gy * s->gw + gx]; i >= 0; i = s->gnext[i]) {
+				double du = s->dots[i].u - u, dv = s->dots[i].v - v;
+				double d2 = du * du + dv * dv;
+
+				if (i != skip && d2 <= best) {
+					best = d2;
+					bi = i;
+				}
+			}
+		}
+	if (dist)
+		*dist = bi >= 0 ? sqrt(best) : -1;
+	return bi;
+}
+
+/* The reference marker: flux far above its neighbours' median. */
+static void find_marker(rec_session *s)
+{
+	double r = 2.6 * s->pitch_px, best = 0, second = 0;
+	int32_t bi = -1;
+	size_t i;
+
+	for (i = 0; i < s->n_dots; i++) {
+		const rec_dot *d = &s->dots[i];
+		int gx0 = (int)floor((d->u - r) / s->gcell), gx1 = (int)floor((d->u + r) / s->gcell);
+		int gy0 = (int)floor((d->v - r) / s->gcell), gy1 = (int)floor((d->v + r) / s->gcell);
+		size_t n = 0;
+		int gx, gy;
+		double ratio;
+
+		gx0 = gx0 < 0 ? 0 : gx0;
+		gy0 = gy0 < 0 ? 0 : gy0;
+		gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
+		gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
+		for (gy = gy0; gy <= gy1; gy++)
+			for (gx = gx0; gx <= gx1; gx++) {
+				int32_t j;
+
+				for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
+					double du = s->dots[j].u - d->u, dv = s->dots[j].v - d->v;
+
+					if ((size_t)j != i && du * du + dv * dv <= r * r &&
+					    n < s->ring_cap)
+						s->ring[n++] = (float)s->dots[j].flux;
+				}
+			}
+		if (n < 3)
+			continue;
+		ratio = d->flux / rec_select(s->ring, n, n / 2);
+		if (ratio > best) {
+			second = best;
+			best = ratio;
+			bi = (int32_t)i;
+		} else if (ratio > second) {
+			second = ratio;
+		}
+	}
+	s->sum.marker_found = 0;
+	if (bi >= 0 && best >= s->o.marker_ratio &&
+	    second < 0.75 * best) {
+		s->dots[bi].marker = 1;
+		s->sum.marker_found = 1;
+		s->sum.marker_u = s->dots[bi].u;
+		s->sum.marker_v = s->dots[bi].v;
+	}
+}
+
+static int check_image(const rec_session *s, const cvw_image *img,
+		       const char *what, char *err, size_t err_len)
+{
+	if (!img || !img->data) {
+		snprintf(err, err_len, "%s frame: no pixels", what);
+		return -EINVAL;
+	}
+	if (img->width != s->w || img->height != s->h) {
+		snprintf(err, err_len, "%s frame is %dx%d, the session (calibration) expects %dx%d",
+			 what, img->width, img->height, s->w, s->h);
+		return REC_E_SIZE;
+	}
+	if (img->depth != 8 && img->depth != 16) {
+		snprintf(err, err_len, "%s frame: %d-bit samples (8 or 16 expected)",
+			 what, img->depth);
+		return REC_E_DEPTH;
+	}
+	return 0;
+}
+
+int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
+		   char *err, size_t err_len)
+{
+	size_t nc, i, n;
+	int ret, overflow;
+
+	memset(&s->sum, 0, sizeof(s->sum));
+	s->n_dots = 0;
+	s->n_points = 0;
+	ret = check_image(s, d, "dot", err, err_len);
+	if (ret)
+		return ret;
+	if (a) {
+		ret = check_image(s, a, "ambient", err, err_len);
+		if (ret)
+			return ret;
+		if (a->depth != d->depth) {
+			snprintf(err, err_len, "ambient frame is %d-bit, dot frame %d-bit",
+				 a->depth, d->depth);
+			return REC_E_DEPTH;
+		}
+	}
+	background(s, d, a);
+	ret = segment(s, d, a, err, err_len);
+	if (ret)
+		return ret;
+	nc = components(s, d, a, &overflow);
+	if (overflow) {
+		snprintf(err, err_len, "more than %zu blobs: raise the dot capacity",
+			 s->comp_cap);
+		return REC_E_CAPACITY;
+	}
+	s->sum.n_blobs = nc;
+
+	/* first pass: acceptance and a rough centroid */
+	for (i = 0; i < nc; i++) {
+		const struct rec_comp *c = &s->comps[i];
+		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0;
+		rec_dot *dot;
+
+		if (c->area < s->o.min_area) {
+			s->sum.n_rej_small++;
+			continue;
+		}
+		if (c->area > s->o.max_area) {
+			s->sum.n_rej_large++;
+			continue;
+		}
+		if (c->peak < s->o.peak_sigma * sig_at(s, c->px, c->py) ||
+		    c->sum <= 0) {
+			s->sum.n_rej_faint++;
+			continue;
+		}
+		u = c->sx / c->sum;
+		v = c->sy / c->sum;
+		vu = c->sxx / c->sum - u * u;
+		vv = c->syy / c->sum - v * v;
+		cuv = c->sxy / c->sum - u * v;
+		tr = vu + vv;
+		det = vu * vv - cuv * cuv;
+		l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
+		l2 = tr / 2 - sqrt(fmax(tr * tr / 4 - det, 0));
+		if (l2 <= 1e-6 || sqrt(l1 / l2) > s->o.max_elongation) {
+			s->sum.n_rej_shape++;
+			continue;
+		}
+		if (s->n_dots >= s->dot_cap) {
+			snprintf(err, err_len, "more than %zu dots: raise the dot capacity",
+				 s->dot_cap);
+			return REC_E_CAPACITY;
+		}
+		/* truncated moments underestimate the width */
+		sig0 = sqrt(tr / 2) * 1.3;
+		if (sig0 < 0.7)
+			sig0 = 0.7;
+		dot = &s->dots[s->n_dots];
+		memset(dot, 0, sizeof(*dot));
+		dot->u = u;
+		dot->v = v;
+		dot->area = c->area;
+		dot->peak = c->peak;
+		dot->sigma = sig0;
+		dot->row = dot->col = dot->point = -1;
+		dot->status = REC_DOT_UNLABELLED;
+		if (refine(s, d, a, u, v, sig0, 0, dot)) {
+			s->sum.n_rej_faint++;
+			continue;
+		}
+		s->n_dots++;
+	}
+	if (!s->n_dots) {
+		s->sum.n_dots = 0;
+		return 0;
+	}
+	n = s->n_dots;
+	for (i = 0; i < n; i++)
+		s->tmp[i] = (float)s->dots[i].sigma;
+	s->sum.dot_sigma = rec_select(s->tmp, n, n / 2);
+	/*
+	 * Final centroids with the frame's typical width as the weight (less
+	 * noisy than each dot's own estimate; any symmetric weight is
+	 * unbiased for a symmetric dot). The marker keeps its own width.
+	 */
+	{
+		size_t k = 0;
+
+		for (i = 0; i < n; i++) {
+			rec_dot keep = s->dots[i];
+			double sw = keep.sigma > 1.5 * s->sum.dot_sigma ?
+					    keep.sigma : s->sum.dot_sigma;
+
+			if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw,
+				   &s->dots[i])) {
+				s->sum.n_rej_faint++;
+				continue;
+			}
+			s->dots[i].sigma = keep.sigma;
+			s->dots[k++] = s->dots[i];
+		}
+		s->n_dots = n = k;
+		if (!n)
+			return 0;
+	}
+	for (i = 0; i < (size_t)s->ntx * s->nty; i++)
+		s->samp[i] = s->tile_sig[i];
+	s->sum.noise = rec_select(s->samp, (size_t)s->ntx * s->nty,
+				  (size_t)s->ntx * s->nty / 2);
+
+	rec_hash_build(s);
+	for (i = 0; i < n; i++) {
+		double dist;
+
+		rec_hash_nearest(s, s->dots[i].u, s->dots[i].v, 4.0 * s->gcell,
+				 (int32_t)i, &dist);
+		s->tmp[i] = dist > 0 ? (float)dist : 1e9f;
+	}
+	s->pitch_px = rec_select(s->tmp, n, n / 2);
+	if (s->pitch_px > 1e8)
+		s->pitch_px = 4.0 * s->gcell;
+	find_marker(s);
+	s->sum.n_dots = n;
+	s->sum.n_status[REC_DOT_UNLABELLED] = n;
+	return 0;
+}

@@ -1,0 +1,109 @@
+/* reconstruct: private declarations shared by the files of the module. */
+#ifndef RECONSTRUCT_INTERNAL_H
+#define RECONSTRUCT_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconstruct/reconstruct.h"
+
+/* A horizontal run of above-threshold pixels, a node of the union-find. */
+struct rec_run {
+	int32_t y, x0, x1; /* inclusive */
+	int32_t parent;    /* union-find; after resolution: component index */
+};
+
+/* Statistics of one connected component. */
+struct rec_comp {
+	double sum, sx, sy, sxx, syy, sxy; /* background-subtracted, clipped >= 0 */
+	float peak;
+	int32_t px, py;   /* peak pixel */
+	int32_t area;
+	int32_t xmin, xmax, ymin, ymax;
+};
+
+/* Candidate label of a dot (labelling). */
+struct rec_cand {
+	int32_t label;  /* row * cols + col */
+	float depth;    /* camera depth, mm */
+	float miss;     /* ray miss, mm */
+};
+
+#define REC_MAX_CAND 6
+
+struct rec_session {
+	const calib_station *st;
+	int w, h;
+	size_t dot_cap;
+	rec_opts o;
+
+	/* background tiles */
+	int tile, ntx, nty;
+	float *tile_bg, *tile_sig;
+	float *samp;          /* samples of one tile */
+	float *thr_rows;      /* nty x w: threshold interpolated along x */
+	float *bg_rows;       /* nty x w: background interpolated along x */
+	float *rowthr;        /* w: threshold of the current row */
+	float *rowdiff;       /* w: difference of the current row */
+	uint8_t *mask;        /* w + 16 */
+	uint16_t *zero_row;   /* w: the ambient when there is none */
+
+	/* components */
+	struct rec_run *runs;
+	size_t run_cap, n_runs;
+	struct rec_comp *comps;
+	size_t comp_cap;
+	float *ring;          /* scratch for ring medians */
+	size_t ring_cap;
+	float *tmp;           /* dot_cap floats, medians over dots */
+
+	/* dots */
+	rec_dot *dots;
+	size_t n_dots;
+	rec_summary sum;
+
+	/* spatial hash over the dots */
+	int gcell, gw, gh;
+	int32_t *ghead, *gnext;
+	double pitch_px;      /* median nearest-neighbour distance */
+
+	/* labelling (sessions with a calibration) */
+	int rows, cols;
+	size_t n_labels;
+	double *pray;         /* n_labels x 6: projector ray origin, dir (station) */
+	uint8_t *pray_ok;
+	double *cray;         /* dot_cap x 6: camera ray of each dot (station) */
+	int32_t *label_dot;   /* n_labels: dot index or -1 */
+	float *label_depth;   /* n_labels: depth of the labelled dot */
+	int32_t *comp_of;     /* dot_cap: lattice component */
+	float *dot_depth;     /* dot_cap */
+	float *dot_miss;      /* dot_cap */
+	double *dot_xyz;      /* dot_cap x 3 */
+	uint32_t *queue;      /* dot_cap */
+	struct rec_cand *cand;  /* dot_cap x REC_MAX_CAND */
+	uint8_t *n_cand;      /* dot_cap */
+
+	/* outputs */
+	double *points;
+	int32_t *labels;
+	double *miss;
+	uint32_t *point_dot;
+	size_t n_points;
+};
+
+/* detect.c */
+int rec_detect_run(rec_session *s, const cvw_image *dots,
+		   const cvw_image *ambient, char *err, size_t err_len);
+void rec_hash_build(rec_session *s);
+/* Nearest dot to (u, v) within r px other than `skip`; -1 if none. */
+int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
+			 int32_t skip, double *dist);
+/* quickselect: the k-th smallest of a[0..n-1] (reorders a) */
+float rec_select(float *a, size_t n, size_t k);
+
+/* label.c */
+int rec_label_alloc(rec_session *s);
+void rec_label_free(rec_session *s);
+int rec_label_run(rec_session *s, char *err, size_t err_len);
+
+#endif /* RECONSTRUCT_INTERNAL_H */

@@ -1,0 +1,573 @@
+/*
+ * reconstruct: labelling, triangulation, segmentation.
+ *
+ * 1. Candidates (the epipolar constraint over the working depth range):
+ *    the camera ray of each dot, sampled from depth_min to depth_max, is
+ *    projected into the projector's grid; every grid node within a
+ *    fraction of a dot of that curve is tried with its own (ray-table)
+ *    projector ray, and kept if the rays miss by at most max_miss_mm at a
+ *    depth inside the range. A dot with one candidate is unambiguous.
+ * 2. Growth from the reference marker over the grid (breadth first): for
+ *    each labelled dot, each grid neighbour is predicted in the image at
+ *    the depth extrapolated from the lattice, and the dots found there
+ *    must carry that label as a candidate at a depth within max_step_mm
+ *    of the prediction. One fit: labelled; two: ambiguous, left. A dot
+ *    with several candidates over the whole range needs two labelled
+ *    grid neighbours that agree with it (a wall dot that happens to lie
+ *    on a boundary dot's epipolar line has only one).
+ * 3. Checks: a labelled dot that equally fits another free label in the
+ *    lattice is dropped (ambiguous); dots linked to fewer than two
+ *    lattice neighbours are dropped; the subject is the lattice component
+ *    of the marker (links between grid neighbours with a depth step of at
+ *    most max_step_mm); the rest is detached (the wall, stray blobs).
+ */
+#include "reconstruct/internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define N_SAMPLES 32      /* samples of a camera ray over the depth range */
+#define GRID_TOL 0.35     /* grid units from the projected camera ray */
+
+static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
+
+int rec_label_alloc(rec_session *s)
+{
+	const calib_station *st = s->st;
+	size_t i, cap = s->dot_cap;
+	int ret;
+
+	s->rows = st->projector.rows;
+	s->cols = st->projector.cols;
+	s->n_labels = (size_t)s->rows * s->cols;
+	s->pray = calloc(s->n_labels * 6, sizeof(*s->pray));
+	s->pray_ok = calloc(s->n_labels, 1);
+	s->label_dot = calloc(s->n_labels, sizeof(*s->label_dot));
+	s->label_depth = calloc(s->n_labels, sizeof(*s->label_depth));
+	s->cray = calloc(cap * 6, sizeof(*s->cray));
+	s->comp_of = calloc(cap, sizeof(*s->comp_of));
+	s->dot_depth = calloc(cap, sizeof(*s->dot_depth));
+	s->dot_miss = calloc(cap, sizeof(*s->dot_miss));
+	s->dot_xyz = calloc(cap * 3, sizeof(*s->dot_xyz));
+	s->queue = calloc(cap, sizeof(*s->queue));
+	s->cand = calloc(cap * REC_MAX_CAND, sizeof(*s->cand));
+	s->n_cand = calloc(cap, 1);
+	if (!s->pray || !s->pray_ok || !s->label_dot || !s->label_depth ||
+	    !s->cray || !s->comp_of || !s->dot_depth || !s->dot_miss ||
+	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand)
+		return -ENOMEM;
+	for (i = 0; i < s->n_labels; i++) {
+		int r = (int)(i / s->cols), c = (int)(i % s->cols);
+
+		ret = calib_projector_ray(st, r, c, s->pray + 6 * i,
+					  s->pray + 6 * i + 3);
+		s->pray_ok[i] = ret == 0;
+	}
+	if (s->st->projector.marker_row < 0 ||
+	    s->st->projector.marker_row >= s->rows ||
+	    s->st->projector.marker_col < 0 ||
+	    s->st->projector.marker_col >= s->cols)
+		return CALIB_E_DOT;
+	return 0;
+}
+
+void rec_label_free(rec_session *s)
+{
+	free(s->pray);
+	free(s->pray_ok);
+	free(s->label_dot);
+	free(s->label_depth);
+	free(s->cray);
+	free(s->comp_of);
+	free(s->dot_depth);
+	free(s->dot_miss);
+	free(s->dot_xyz);
+	free(s->queue);
+	free(s->cand);
+	free(s->n_cand);
+}
+
+/* A camera-frame point to projector grid coordinates (col, row). */
+static int proj_grid(const calib_projector *p, const double xc[3], double *col,
+		     double *row)
+{
+	const double *R = p->R, *t = p->t, *k = p->dist, *K = p->K;
+	double X = R[0] * xc[0] + R[1] * xc[1] + R[2] * xc[2] + t[0];
+	double Y = R[3] * xc[0] + R[4] * xc[1] + R[5] * xc[2] + t[1];
+	double Z = R[6] * xc[0] + R[7] * xc[1] + R[8] * xc[2] + t[2];
+	double x, y, r2, rad, xd, yd;
+
+	if (Z <= 1e-9)
+		return -1;
+	x = X / Z;
+	y = Y / Z;
+	r2 = x * x + y * y;
+	rad = 1 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
+	xd = x * rad + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x);
+	yd = y * rad + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y;
+	*col = K[0] * xd + K[1] * yd + K[2];
+	*row = K[4] * yd + K[5];
+	return 0;
+}
+
+/* Triangulates dot i with label l: miss (mm, < 0 if parallel), depth, xyz. */
+static double tri(const rec_session *s, size_t i, size_t l, double *depth,
+		  double xs[3])
+{
+	double x[3], xc[3], miss;
+
+	miss = rec_rays_midpoint(s->cray + 6 * i, s->cray + 6 * i + 3,
+				 s->pray + 6 * l, s->pray + 6 * l + 3, x);
+	if (miss < 0)
+		return -1;
+	calib_station_to_camera(s->st, x, xc);
+	*depth = xc[2];
+	if (xs)
+		memcpy(xs, x, sizeof(x));
+	return miss;
+}
+
+static void cand_add(rec_session *s, size_t i, int32_t label, double depth,
+		     double miss)
+{
+	struct rec_cand *c = s->cand + i * REC_MAX_CAND;
+	int n = s->n_cand[i], k;
+
+	for (k = 0; k < n; k++)
+		if (c[k].label == label)
+			return;
+	if (n == REC_MAX_CAND) {
+		/* keep the closest fits */
+		int worst = 0;
+
+		for (k = 1; k < n; k++)
+			if (c[k].miss > c[worst].miss)
+				worst = k;
+		if (c[worst].miss <= miss)
+			return;
+		k = worst;
+	} else {
+		k = n;
+		s->n_cand[i] = (uint8_t)(n + 1);
+	}
+	c[k].label = label;
+	c[k].depth = (float)depth;
+	c[k].miss = (float)miss;
+}
+
+/* Step 1: the camera ray of every dot and its candidate labels. */
+static void candidates(rec_session *s)
+{
+	const calib_station *st = s->st;
+	const calib_projector *p = &st->projector;
+	size_t i;
+
+	for (i = 0; i < s->n_dots; i++) {
+		double uv[2] = { s->dots[i].u, s->dots[i].v }, o[3], d[3];
+		double c0[3], c1[3], dc[3], pc = 0, pr = 0;
+		int k, have = 0;
+
+		calib_camera_undistort(&st->camera, uv, 1, uv);
+		calib_camera_ray(st, uv[0], uv[1], o, d);
+		memcpy(s->cray + 6 * i, o, sizeof(o));
+		memcpy(s->cray + 6 * i + 3, d, sizeof(d));
+		s->n_cand[i] = 0;
+		{
+			double o1[3] = { o[0] + d[0], o[1] + d[1], o[2] + d[2] };
+
+			calib_station_to_camera(st, o, c0);
+			calib_station_to_camera(st, o1, c1);
+		}
+		for (k = 0; k < 3; k++)
+			dc[k] = c1[k] - c0[k];
+		if (dc[2] <= 1e-9)
+			continue;
+		for (k = 0; k < N_SAMPLES; k++) {
+			double z = s->o.depth_min + (s->o.depth_max - s->o.depth_min) *
+							    k / (N_SAMPLES - 1);
+			double sc = (z - c0[2]) / dc[2], xc[3], gc, gr;
+			int r0, r1, q0, q1, r, q;
+
+			xc[0] = c0[0] + sc * dc[0];
+			xc[1] = c0[1] + sc * dc[1];
+			xc[2] = z;
+			if (proj_grid(p, xc, &gc, &gr)) {
+				have = 0;
+				continue;
+			}
+			if (!have) {
+				pc = gc;
+				pr = gr;
+				have = 1;
+				if (k < N_SAMPLES - 1)
+					continue;
+			}
+			/* grid nodes near the segment (pc, pr) - (gc, gr) */
+			r0 = (int)floor(fmin(pr, gr) - GRID_TOL);
+			r1 = (int)ceil(fmax(pr, gr) + GRID_TOL);
+			q0 = (int)floor(fmin(pc, gc) - GRID_TOL);
+			q1 = (int)ceil(fmax(pc, gc) + GRID_TOL);
+			if (r0 < 0)
+				r0 = 0;
+			if (q0 < 0)
+				q0 = 0;
+			if (r1 >= s->rows)
+				r1 = s->rows - 1;
+			if (q1 >= s->cols)
+				q1 = s->cols - 1;
+			for (r = r0; r <= r1; r++)
+				for (q = q0; q <= q1; q++) {
+					double ex = gc - pc, ey = gr - pr;
+					double L2 = ex * ex + ey * ey, t, dx, dy;
+					size_t l = (size_t)r * s->cols + q;
+					double depth, miss;
+
+					t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
+					t = t < 0 ? 0 : t > 1 ? 1 : t;
+					dx = pc + t * ex - q;
+					dy = pr + t * ey - r;
+					if (dx * dx + dy * dy > GRID_TOL * GRID_TOL ||
+					    !s->pray_ok[l])
+						continue;
+					miss = tri(s, i, l, &depth, NULL);
+					if (miss < 0 || miss > s->o.max_miss_mm ||
+					    depth < s->o.depth_min ||
+					    depth > s->o.depth_max)
+						continue;
+					cand_add(s, i, (int32_t)l, depth, miss);
+				}
+			pc = gc;
+			pr = gr;
+		}
+	}
+}
+
+static const struct rec_cand *cand_find(const rec_session *s, size_t i,
+					int32_t label)
+{
+	const struct rec_cand *c = s->cand + i * REC_MAX_CAND;
+	int k;
+
+	for (k = 0; k < s->n_cand[i]; k++)
+		if (c[k].label == label)
+			return &c[k];
+	return NULL;
+}
+
+/* Labelled grid neighbours of label l whose depth is within step of z. */
+static int support(const rec_session *s, int r, int c, double z)
+{
+	int k, n = 0;
+
+	for (k = 0; k < 4; k++) {
+		int rr = r + nb4[k][0], cc = c + nb4[k][1];
+		size_t l;
+
+		if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+			continue;
+		l = (size_t)rr * s->cols + cc;
+		if (s->label_dot[l] >= 0 &&
+		    fabs(s->label_depth[l] - z) <= s->o.max_step_mm)
+			n++;
+	}
+	return n;
+}
+
+static void assign(rec_session *s, size_t i, size_t l, double depth)
+{
+	double x[3];
+
+	s->dot_miss[i] = (float)tri(s, i, l, &depth, x);
+	s->dot_depth[i] = (float)depth;
+	memcpy(s->dot_xyz + 3 * i, x, sizeof(x));
+	s->label_dot[l] = (int32_t)i;
+	s->label_depth[l] = (float)depth;
+	s->dots[i].row = (int32_t)(l / s->cols);
+	s->dots[i].col = (int32_t)(l % s->cols);
+	s->dots[i].status = REC_DOT_POINT;
+}
+
+static void unassign(rec_session *s, size_t i, int status)
+{
+	if (s->dots[i].row >= 0)
+		s->label_dot[(size_t)s->dots[i].row * s->cols + s->dots[i].col] = -1;
+	s->dots[i].row = s->dots[i].col = -1;
+	s->dots[i].status = status;
+}
+
+/*
+ * Probes grid neighbour (r, c) of labelled dot i. Returns the dot labelled
+ * (>= 0) or -1.
+ */
+static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
+{
+	const int rn = r + dr, cn = c + dc;
+	size_t ln, lp;
+	double zd = s->dot_depth[i], zp, uv[2], rad, step;
+	int32_t best = -1, found = 0;
+	double best_dz = 1e30;
+	int gx0, gx1, gy0, gy1, gx, gy;
+
+	if (rn < 0 || rn >= s->rows || cn < 0 || cn >= s->cols)
+		return -1;
+	ln = (size_t)rn * s->cols + cn;
+	if (s->label_dot[ln] >= 0 || !s->pray_ok[ln])
+		return -1;
+	zp = zd;
+	if (r - dr >= 0 && r - dr < s->rows && c - dc >= 0 && c - dc < s->cols) {
+		lp = (size_t)(r - dr) * s->cols + (c - dc);
+		if (s->label_dot[lp] >= 0) {
+			double dz = zd - s->label_depth[lp];
+
+			if (dz > s->o.max_step_mm)
+				dz = s->o.max_step_mm;
+			if (dz < -s->o.max_step_mm)
+				dz = -s->o.max_step_mm;
+			zp = zd + dz;
+		}
+	}
+	if (calib_dot_predict(s->st, rn, cn, zp, uv, NULL))
+		return -1;
+	step = hypot(uv[0] - s->dots[i].u, uv[1] - s->dots[i].v);
+	rad = s->o.search_px > 0 ? s->o.search_px : 0.45 * step;
+	if (rad < 2)
+		rad = 2;
+	gx0 = (int)floor((uv[0] - rad) / s->gcell);
+	gx1 = (int)floor((uv[0] + rad) / s->gcell);
+	gy0 = (int)floor((uv[1] - rad) / s->gcell);
+	gy1 = (int)floor((uv[1] + rad) / s->gcell);
+	gx0 = gx0 < 0 ? 0 : gx0;
+	gy0 = gy0 < 0 ? 0 : gy0;
+	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
+	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
+	for (gy = gy0; gy <= gy1; gy++)
+		for (gx = gx0; gx <= gx1; gx++) {
+			int32_t j;
+
+			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
+				const rec_dot *d = &s->dots[j];
+				const struct rec_cand *cd;
+				double dz;
+
+				if (hypot(d->u - uv[0], d->v - uv[1]) > rad ||
+				    d->row >= 0)
+					continue;
+				if (s->dots[j].status == REC_DOT_DETACHED)
+					s->dots[j].status = REC_DOT_UNLABELLED;
+				cd = cand_find(s, (size_t)j, (int32_t)ln);
+				if (!cd) {
+					double depth, miss = tri(s, (size_t)j, ln, &depth, NULL);
+
+					if (miss > s->o.max_miss_mm &&
+					    fabs(depth - zp) <= s->o.max_step_mm &&
+					    s->dots[j].status == REC_DOT_UNLABELLED)
+						s->dots[j].status = REC_DOT_MISS;
+					continue;
+				}
+				dz = fabs(cd->depth - zp);
+				if (dz > s->o.max_step_mm)
+					continue;
+				found++;
+				if (dz < best_dz) {
+					best_dz = dz;
+					best = j;
+				}
+			}
+		}
+	if (found > 1) {
+		if (best >= 0)
+			s->dots[best].status = REC_DOT_AMBIGUOUS;
+		return -1;
+	}
+	if (best < 0)
+		return -1;
+	{
+		const struct rec_cand *cd = cand_find(s, (size_t)best, (int32_t)ln);
+		int need = s->n_cand[best] > 1 ? 2 : 1;
+
+		if (support(s, rn, cn, cd->depth) < need) {
+			s->dots[best].status = REC_DOT_AMBIGUOUS;
+			return -1;
+		}
+		assign(s, (size_t)best, ln, cd->depth);
+	}
+	return best;
+}
+
+/* Breadth-first growth over the grid from the dots already in the queue. */
+static void grow(rec_session *s, size_t head, size_t tail)
+{
+	while (head < tail) {
+		size_t i = s->queue[head++];
+		int r = s->dots[i].row, c = s->dots[i].col, k;
+
+		if (r < 0)
+			continue;
+		for (k = 0; k < 4; k++) {
+			int32_t j = probe(s, i, r, c, nb4[k][0], nb4[k][1]);
+
+			if (j >= 0 && tail < s->dot_cap)
+				s->queue[tail++] = (uint32_t)j;
+		}
+	}
+}
+
+int rec_label_run(rec_session *s, char *err, size_t err_len)
+{
+	const calib_projector *p = &s->st->projector;
+	size_t i, l, m = (size_t)-1, lm, tail, n_lab;
+	double depth, miss;
+	int pass;
+
+	for (l = 0; l < s->n_labels; l++)
+		s->label_dot[l] = -1;
+	for (i = 0; i < s->n_dots; i++) {
+		s->dots[i].row = s->dots[i].col = -1;
+		s->dots[i].point = -1;
+		s->dots[i].status = REC_DOT_DETACHED;
+		if (s->dots[i].marker)
+			m = i;
+	}
+	candidates(s);
+
+	/* the seed: the marker */
+	lm = (size_t)p->marker_row * s->cols + p->marker_col;
+	miss = tri(s, m, lm, &depth, NULL);
+	if (miss < 0 || miss > s->o.max_miss_mm || depth < s->o.depth_min ||
+	    depth > s->o.depth_max) {
+		snprintf(err, err_len,
+			 "the marker at (%.1f, %.1f) does not fit projector dot (%d, %d): rays miss by %.2f mm at depth %.0f mm (working range %.0f..%.0f mm)",
+			 s->dots[m].u, s->dots[m].v, p->marker_row, p->marker_col,
+			 miss, depth, s->o.depth_min, s->o.depth_max);
+		s->dots[m].status = REC_DOT_MISS;
+		return REC_E_MARKER_RANGE;
+	}
+	assign(s, m, lm, depth);
+	s->queue[0] = (uint32_t)m;
+	grow(s, 0, 1);
+	/* more passes: dots that lacked support may have it now */
+	for (pass = 0; pass < 8; pass++) {
+		size_t before = 0, after = 0;
+
+		tail = 0;
+		for (i = 0; i < s->n_dots; i++)
+			if (s->dots[i].row >= 0) {
+				s->queue[tail++] = (uint32_t)i;
+				before++;
+			}
+		grow(s, 0, tail);
+		for (i = 0; i < s->n_dots; i++)
+			after += s->dots[i].row >= 0;
+		if (after == before)
+			break;
+	}
+
+	/* a labelled dot that fits another free label as well: drop it */
+	for (i = 0; i < s->n_dots; i++) {
+		const struct rec_cand *c = s->cand + i * REC_MAX_CAND;
+		int k;
+
+		if (s->dots[i].row < 0 || i == m)
+			continue;
+		for (k = 0; k < s->n_cand[i]; k++) {
+			size_t lo = (size_t)c[k].label;
+
+			if ((int)(lo / s->cols) == s->dots[i].row &&
+			    (int)(lo % s->cols) == s->dots[i].col)
+				continue;
+			if (s->label_dot[lo] < 0 &&
+			    support(s, (int)(lo / s->cols), (int)(lo % s->cols),
+				    c[k].depth) > 0) {
+				unassign(s, i, REC_DOT_AMBIGUOUS);
+				break;
+			}
+		}
+	}
+	/* dots hanging on a single lattice link */
+	for (i = 0; i < s->n_dots; i++) {
+		if (s->dots[i].row < 0 || i == m)
+			continue;
+		if (support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) < 2)
+			s->comp_of[i] = -2;
+		else
+			s->comp_of[i] = 0;
+	}
+	for (i = 0; i < s->n_dots; i++)
+		if (s->dots[i].row >= 0 && i != m && s->comp_of[i] == -2)
+			unassign(s, i, REC_DOT_UNLABELLED);
+
+	/* segmentation: the lattice component of the marker */
+	for (i = 0; i < s->n_dots; i++)
+		s->comp_of[i] = -1;
+	s->queue[0] = (uint32_t)m;
+	s->comp_of[m] = 0;
+	tail = 1;
+	for (i = 0; i < tail; i++) {
+		size_t d = s->queue[i];
+		int k;
+
+		for (k = 0; k < 4; k++) {
+			int rr = s->dots[d].row + nb4[k][0], cc = s->dots[d].col + nb4[k][1];
+			int32_t j;
+
+			if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+				continue;
+			j = s->label_dot[(size_t)rr * s->cols + cc];
+			if (j < 0 || s->comp_of[j] >= 0 ||
+			    fabs(s->dot_depth[j] - s->dot_depth[d]) > s->o.max_step_mm)
+				continue;
+			s->comp_of[j] = 0;
+			s->queue[tail++] = (uint32_t)j;
+		}
+	}
+	if (tail < s->o.min_component) {
+		snprintf(err, err_len,
+			 "only %zu dots connect to the marker (at least %zu needed): the marker is not on the subject or the calibration does not fit",
+			 tail, s->o.min_component);
+	}
+
+	/* outputs */
+	s->n_points = 0;
+	n_lab = 0;
+	memset(s->sum.n_status, 0, sizeof(s->sum.n_status));
+	s->sum.miss_rms_mm = s->sum.miss_max_mm = 0;
+	s->sum.depth_lo_mm = 1e30;
+	s->sum.depth_hi_mm = -1e30;
+	for (i = 0; i < s->n_dots; i++) {
+		rec_dot *d = &s->dots[i];
+
+		if (d->row >= 0 && s->comp_of[i] < 0)
+			unassign(s, i, REC_DOT_DETACHED);
+		if (d->row >= 0) {
+			size_t n = s->n_points++;
+
+			n_lab++;
+			memcpy(s->points + 3 * n, s->dot_xyz + 3 * i, 3 * sizeof(double));
+			s->labels[2 * n] = d->row;
+			s->labels[2 * n + 1] = d->col;
+			s->miss[n] = s->dot_miss[i];
+			s->point_dot[n] = (uint32_t)i;
+			d->point = (int32_t)n;
+			s->sum.miss_rms_mm += s->miss[n] * s->miss[n];
+			if (s->miss[n] > s->sum.miss_max_mm)
+				s->sum.miss_max_mm = s->miss[n];
+			if (s->dot_depth[i] < s->sum.depth_lo_mm)
+				s->sum.depth_lo_mm = s->dot_depth[i];
+			if (s->dot_depth[i] > s->sum.depth_hi_mm)
+				s->sum.depth_hi_mm = s->dot_depth[i];
+		}
+		s->sum.n_status[d->status]++;
+	}
+	if (s->n_points)
+		s->sum.miss_rms_mm = sqrt(s->sum.miss_rms_mm / s->n_points);
+	else
+		s->sum.depth_lo_mm = s->sum.depth_hi_mm = 0;
+	s->sum.n_labelled = n_lab;
+	s->sum.n_points = s->n_points;
+	if (tail < s->o.min_component)
+		return CALIB_E_LABEL;
+	return 0;
+}
