@@ -276,6 +276,103 @@ static int support(const rec_session *s, int r, int c, double z)
 	return n;
 }
 
+/* Dots within rad of (u, v) that carry `label` at a depth within step of z. */
+static int fits_at(const rec_session *s, double u, double v, double rad,
+		   int32_t label, double z, int32_t skip, int32_t *which)
+{
+	int gx0 = (int)floor((u - rad) / s->gcell), gx1 = (int)floor((u + rad) / s->gcell);
+	int gy0 = (int)floor((v - rad) / s->gcell), gy1 = (int)floor((v + rad) / s->gcell);
+	double best_dz = 1e30;
+	int gx, gy, n = 0;
+
+	gx0 = gx0 < 0 ? 0 : gx0;
+	gy0 = gy0 < 0 ? 0 : gy0;
+	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
+	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
+	if (which)
+		*which = -1;
+	for (gy = gy0; gy <= gy1; gy++)
+		for (gx = gx0; gx <= gx1; gx++) {
+			int32_t j;
+
+			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
+				const struct rec_cand *cd;
+				double dz;
+
+				if (j == skip ||
+				    hypot(s->dots[j].u - u, s->dots[j].v - v) > rad)
+					continue;
+				cd = cand_find(s, (size_t)j, label);
+				if (!cd)
+					continue;
+				dz = fabs(cd->depth - z);
+				if (dz > s->o.max_step_mm)
+					continue;
+				n++;
+				if (which && dz < best_dz) {
+					best_dz = dz;
+					*which = j;
+				}
+			}
+		}
+	return n;
+}
+
+/*
+ * Lattice support of the hypothesis "dot j is label l at depth z": how
+ * many of l's four grid neighbours appear where the lattice puts them
+ * (predicted at depth z), as a dot carrying that label near that depth.
+ * Needs no labels, so it judges a dot's alternatives fairly.
+ */
+static int lattice_support(const rec_session *s, int32_t j, int32_t l,
+			   double z)
+{
+	int r = l / s->cols, c = l % s->cols, k, n = 0;
+	double uv0[2];
+
+	if (calib_dot_predict(s->st, r, c, z, uv0, NULL))
+		return 0;
+	for (k = 0; k < 4; k++) {
+		int rr = r + nb4[k][0], cc = c + nb4[k][1];
+		double uv[2], rad;
+
+		if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+			continue;
+		if (calib_dot_predict(s->st, rr, cc, z, uv, NULL))
+			continue;
+		rad = s->o.search_px > 0 ? s->o.search_px :
+					   0.45 * hypot(uv[0] - uv0[0], uv[1] - uv0[1]);
+		if (rad < 2)
+			rad = 2;
+		n += fits_at(s, uv[0], uv[1], rad, rr * s->cols + cc, z, j, NULL) > 0;
+	}
+	return n;
+}
+
+/*
+ * Does dot j as label l beat every other candidate of j on lattice
+ * support? 1 yes, 0 no (ambiguous).
+ */
+static int best_hypothesis(const rec_session *s, int32_t j, int32_t l)
+{
+	const struct rec_cand *c = s->cand + (size_t)j * REC_MAX_CAND;
+	const struct rec_cand *me = cand_find(s, (size_t)j, l);
+	int k, mine;
+
+	if (s->n_cand[j] <= 1)
+		return 1;
+	mine = lattice_support(s, j, l, me->depth);
+	if (mine >= 3)
+		return 1;
+	for (k = 0; k < s->n_cand[j]; k++) {
+		if (c[k].label == l)
+			continue;
+		if (lattice_support(s, j, c[k].label, c[k].depth) >= mine)
+			return 0;
+	}
+	return 1;
+}
+
 static void assign(rec_session *s, size_t i, size_t l, double depth)
 {
 	double x[3];
@@ -386,9 +483,8 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 		return -1;
 	{
 		const struct rec_cand *cd = cand_find(s, (size_t)best, (int32_t)ln);
-		int need = s->n_cand[best] > 1 ? 2 : 1;
 
-		if (support(s, rn, cn, cd->depth) < need) {
+		if (!best_hypothesis(s, best, (int32_t)ln)) {
 			s->dots[best].status = REC_DOT_AMBIGUOUS;
 			return -1;
 		}
@@ -465,26 +561,13 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 			break;
 	}
 
-	/* a labelled dot that fits another free label as well: drop it */
+	/* every labelled dot again, now that the lattice is complete */
 	for (i = 0; i < s->n_dots; i++) {
-		const struct rec_cand *c = s->cand + i * REC_MAX_CAND;
-		int k;
-
 		if (s->dots[i].row < 0 || i == m)
 			continue;
-		for (k = 0; k < s->n_cand[i]; k++) {
-			size_t lo = (size_t)c[k].label;
-
-			if ((int)(lo / s->cols) == s->dots[i].row &&
-			    (int)(lo % s->cols) == s->dots[i].col)
-				continue;
-			if (s->label_dot[lo] < 0 &&
-			    support(s, (int)(lo / s->cols), (int)(lo % s->cols),
-				    c[k].depth) > 0) {
-				unassign(s, i, REC_DOT_AMBIGUOUS);
-				break;
-			}
-		}
+		if (!best_hypothesis(s, (int32_t)i,
+				     s->dots[i].row * s->cols + s->dots[i].col))
+			unassign(s, i, REC_DOT_AMBIGUOUS);
 	}
 	/* dots hanging on a single lattice link */
 	for (i = 0; i < s->n_dots; i++) {

@@ -44,9 +44,9 @@ void rec_opts_default(rec_opts *o)
 	o->max_area = 2500;
 	o->max_elongation = 2.0;
 	o->marker_ratio = 1.8;
-	o->depth_min = 600;
-	o->depth_max = 3000;
-	o->max_miss_mm = 1.0;
+	o->depth_min = 800;
+	o->depth_max = 2500;
+	o->max_miss_mm = 0.25;
 	o->max_step_mm = 25;
 	o->search_px = 0;
 	o->min_component = 20;

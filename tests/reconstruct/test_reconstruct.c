@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "reconstruct/reconstruct.h"
+#include "tests/reconstruct/scene.h"
 #include "tests/reconstruct/synth.h"
 
 #define CHECK(cond, ...)                                                  \
@@ -248,6 +249,86 @@ static int midpoint(void)
 	return 0;
 }
 
+/* Labelling and 3-D on the synthetic station (its own exact truth). */
+static int scene(int depth)
+{
+	calib_station st;
+	scene_dot *truth;
+	synth_dot *dots;
+	synth_opts o = { 1280, 800, depth, depth == 8 ? 1.5 : 10, 20, 0.01, 0.01, 11 };
+	cvw_image amb, frame;
+	rec_session *s = NULL;
+	rec_result res;
+	char err[256] = "";
+	size_t n_dots, i, n_lab = 0, n_back = 0, mislabel = 0, wall = 0, n3 = 0;
+	double se = 0;
+	int ret, k;
+
+	CHECK(!scene_station(&st), "station");
+	truth = calloc((size_t)st.projector.rows * st.projector.cols, sizeof(*truth));
+	dots = calloc((size_t)st.projector.rows * st.projector.cols, sizeof(*dots));
+	CHECK(truth && dots, "oom");
+	scene_trace(&st, truth, dots, &n_dots);
+	if (depth == 16)
+		for (i = 0; i < n_dots; i++)
+			dots[i].flux *= 16;
+	CHECK(!synth_render(&o, dots, n_dots, &amb, &frame), "render");
+	CHECK(!rec_session_new(&st, 1280, 800, 4000, NULL, &s, err, sizeof(err)),
+	      "session: %s", err);
+	ret = rec_session_run(s, &frame, &amb, &res, err, sizeof(err));
+	CHECK(ret == 0, "run: %s: %s", rec_strerror(ret), err);
+	for (i = 0; i < (size_t)st.projector.rows * st.projector.cols; i++)
+		n_back += truth[i].visible == 1;
+	for (i = 0; i < res.n_points; i++) {
+		const rec_dot *d = &res.dots[res.point_dot[i]];
+		const scene_dot *t = NULL;
+		double best = 9;
+		size_t j;
+
+		for (j = 0; j < (size_t)st.projector.rows * st.projector.cols; j++) {
+			double du = truth[j].u - d->u, dv = truth[j].v - d->v;
+
+			if (truth[j].visible && du * du + dv * dv < best) {
+				best = du * du + dv * dv;
+				t = &truth[j];
+			}
+		}
+		CHECK(t, "point %zu matches no true dot", i);
+		if (t->row != res.labels[2 * i] || t->col != res.labels[2 * i + 1]) {
+			mislabel++;
+			fprintf(stderr, "mislabel: dot at (%.1f, %.1f) labelled (%d, %d), truth (%d, %d)\n",
+				d->u, d->v, res.labels[2 * i], res.labels[2 * i + 1],
+				t->row, t->col);
+			continue;
+		}
+		n_lab++;
+		if (t->visible == 2) {
+			wall++;
+			continue;
+		}
+		for (k = 0; k < 3; k++)
+			se += (res.points[3 * i + k] - t->xs[k]) *
+			      (res.points[3 * i + k] - t->xs[k]);
+		n3++;
+	}
+	printf("scene %d-bit: %zu dots (%zu on the back), %zu points, %zu mislabels, %zu wall points, 3-D RMS %.3f mm, miss RMS %.3f mm\n",
+	       depth, res.n_dots, n_back, res.n_points, mislabel, wall,
+	       n3 ? sqrt(se / n3) : -1, res.summary.miss_rms_mm);
+	for (k = 0; k < REC_DOT_N_STATUS; k++)
+		printf("  %-45s %zu\n", rec_status_str(k), res.summary.n_status[k]);
+	CHECK(mislabel == 0, "%zu mislabels", mislabel);
+	CHECK(wall == 0, "%zu wall dots kept", wall);
+	CHECK(n3 >= 0.9 * n_back, "only %zu of %zu back dots reconstructed", n3, n_back);
+	CHECK(sqrt(se / n3) <= 0.25, "3-D RMS %.3f mm", sqrt(se / n3));
+	rec_session_free(s);
+	cvw_image_release(&amb);
+	cvw_image_release(&frame);
+	calib_station_free(&st);
+	free(truth);
+	free(dots);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	const char *c = argc > 1 ? argv[1] : "";
@@ -264,6 +345,10 @@ int main(int argc, char **argv)
 		return bad_input();
 	if (!strcmp(c, "midpoint"))
 		return midpoint();
+	if (!strcmp(c, "scene_8bit"))
+		return scene(8);
+	if (!strcmp(c, "scene_16bit"))
+		return scene(16);
 	if (!strcmp(c, "scan"))
 		return test_scan_main(argc - 1, argv + 1);
 	fprintf(stderr, "usage: test_reconstruct CASE [ARGS]\n");
