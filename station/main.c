@@ -8,6 +8,7 @@ const char *st_progname = "station";
 
 /* Keep in the order `station --help` shows them. */
 static const st_command commands[] = {
+	{ "reconstruct", "dots to 3-D points: detect, label, triangulate, keep the subject", st_cmd_reconstruct },
 	{ "boundary", "generate the boundary of a point set (thesis 3.5.3)", st_cmd_boundary },
 	{ "triangulate", "McLain triangulation under the boundary", st_cmd_triangulate },
 	{ "quality", "triangle quality and surface measures of a model", st_cmd_quality },
