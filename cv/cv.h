@@ -165,6 +165,44 @@ int cvw_fs_end_map(cvw_fs *fs);
  */
 int cvw_fs_finish(cvw_fs *fs, char **text, size_t *len);
 
+/* ---- blobs (benchmark peer) ----------------------------------------- */
+/*
+ * OpenCV's SimpleBlobDetector, as the peer the station's own detector
+ * (reconstruct/) is measured against in tests/bench/detect.sh. Not used
+ * by the station itself.
+ */
+typedef struct cvw_blob {
+	double u, v;  /* keypoint centre, px (OpenCV's pixel-centre convention) */
+	double size;  /* keypoint diameter, px */
+} cvw_blob;
+
+typedef struct cvw_blob_params {
+	double min_threshold, max_threshold, threshold_step;
+	size_t min_repeatability;
+	double min_dist_between_blobs;
+	double min_area, max_area;      /* filterByArea */
+	int filter_by_circularity;      /* with min_circularity */
+	double min_circularity;
+	int filter_by_inertia;          /* with min_inertia_ratio */
+	double min_inertia_ratio;
+	int filter_by_convexity;        /* with min_convexity */
+	double min_convexity;
+} cvw_blob_params;
+
+/* OpenCV's defaults for bright blobs (blobColor 255). */
+void cvw_blob_params_default(cvw_blob_params *p);
+
+/*
+ * Runs SimpleBlobDetector on an 8-bit image (borrowed, not copied) and
+ * writes up to cap blobs; *n_blobs receives the number found (may exceed
+ * cap: only cap are written). -EINVAL for a 16-bit image, CVW_E_OPENCV
+ * or -ENOMEM with the reason in err.
+ */
+int cvw_blobs_simple(const cvw_image *img, const cvw_blob_params *p,
+		     cvw_blob *out, size_t cap, size_t *n_blobs, char *err,
+		     size_t err_len);
+/* ---- end of blobs (benchmark peer) ----------------------------------- */
+
 #ifdef __cplusplus
 }
 #endif
