@@ -341,15 +341,19 @@ int cap_trigger_read(cap_trigger *t, int64_t *press_ns);
 const char *cap_trigger_error(const cap_trigger *t);
 
 /*
- * The debounce rule, on its own for tests: an edge into the pressed
- * state is a press only if no edge at all came in the debounce window
- * before it (so contact bounce at press and release is rejected), and
- * the previous accepted edge state was released.
+ * The debounce rule, on its own for tests. An edge that comes after the
+ * line was quiet for the debounce window takes effect at once (a press
+ * is reported on its leading edge, without waiting); edges inside the
+ * window (contact bounce) are not acted on, but the level they leave is
+ * remembered, and once it has held for the window it becomes the state
+ * (so a press that began inside a release's bounce is still reported,
+ * at the next edge). Each press is reported once.
  */
 typedef struct cap_debounce {
 	int64_t window_ns;
 	int64_t last_edge_ns; /* any edge; INT64_MIN before the first */
 	int pressed;          /* debounced state */
+	int raw;              /* the line's level after the last edge */
 } cap_debounce;
 
 void cap_debounce_init(cap_debounce *d, int debounce_ms);
