@@ -1,0 +1,832 @@
+/*
+ * McLain's triangulation (thesis 3.2-3.5, Appendix A.1 and A.2), with a
+ * uniform grid (bucket) index for the point search (the thesis's future-work
+ * item 1), exact predicates for every decision, and a constrained mode in
+ * which a boundary polygon bounds the triangulated region.
+ *
+ * The line list. Every open line ("front edge") is a directed edge (u, v)
+ * whose left side still waits for its triangle; the triangle on its right
+ * exists already (or, at the start, nothing exists on either side). The
+ * list is a dense array (append = push, pop = take the last, delete = move
+ * the last into the hole) indexed by an open-addressing hash of the
+ * directed edge, so append, delete, pop and "is this line in the list" are
+ * O(1). A new triangle (a, b, c) closes each of its edges x->y that is in
+ * the list (List_Delete) and appends the reversed y->x of each that is not
+ * (List_Append); the thesis's status rules (Unconnected/Connected/Boundary)
+ * decide when the list must be searched at all: a line touching an
+ * Unconnected point cannot be in it.
+ *
+ * The point for a line (u, v) (Appendix A.1, part 2): among the points
+ * strictly left of u->v, the one whose circumcircle with u, v has its centre
+ * at the least signed distance from the line. For points on the same side
+ * this order is decided exactly by the in-circle predicate: q beats the
+ * current best p iff incircle(u, v, p, q) > 0 (q inside the circle), ties
+ * (= 0) are cocircular and are kept; they are sorted by the angle at u
+ * (the maximum-angle rule of 3.2.2, decided by exact orientation) and
+ * connected as a fan, which triangulates the whole cocircular cell at once
+ * so that no other line can triangulate it differently.
+ *
+ * The search visits grid buckets in square rings around the line's
+ * midpoint, clipped to the part of the grid left of the line; once a point
+ * is found, only buckets meeting the current best circle can hold a better
+ * one, and the search stops when the rings cover them all.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "surface/internal.h"
+#include "surface/surface.h"
+
+enum {
+	ST_NOT_CONN = 0, /* Unconnected: no triangle touches it yet */
+	ST_CONN = 1,     /* Connected */
+	ST_BOUND = 2,    /* Boundary point (constrained mode) */
+};
+
+/* Per-input-point flags. */
+enum {
+	PF_USE = 0,
+	PF_DELETED = 1,
+	PF_DUP = 2,
+	PF_OUTSIDE = 3,
+};
+
+/* The internal failure code for "the line list became inconsistent": it
+ * cannot happen with exact predicates; kept as a guard, never a crash. */
+#define ERR_INTERNAL (-EDOM)
+
+typedef struct box {
+	int i0, i1, j0, j1; /* inclusive cell ranges; empty when i0 > i1 */
+} box;
+
+struct surf_mclain {
+	size_t max_pts;
+
+	/* per input point */
+	uint8_t *flag;
+	uint32_t *dup_of;
+	uint32_t *cellof; /* scratch: cell of the k-th used point */
+	uint32_t *used;   /* input indices of the used points */
+
+	/* per internal point (bucket order) */
+	uint32_t *orig;
+	double *xy;
+	uint8_t *status;
+	uint32_t *ties;
+
+	/* the grid */
+	uint32_t *cstart; /* n_cells + 1 */
+	int gx, gy;
+	double x0, y0, x1, y1, ix, iy;
+
+	/* the line list */
+	uint64_t *lines;
+	size_t n_lines, lines_cap;
+	uint32_t *table;
+	size_t tmask;
+
+	/* output */
+	surf_tri *tris;
+	size_t n_tris, cap, bound;
+	size_t bound_lines; /* lines closed with no point: Boundary lines */
+};
+
+/* ------------------------------------------------------------ line list */
+
+static inline uint64_t line_key(uint32_t u, uint32_t v)
+{
+	return (uint64_t)u << 32 | v;
+}
+
+static inline size_t line_home(const surf_mclain *m, uint64_t k)
+{
+	uint64_t h = k * 0x9E3779B97F4A7C15ull;
+
+	h ^= h >> 31;
+	return (size_t)h & m->tmask;
+}
+
+/* The table slot holding line k, or SIZE_MAX. */
+static size_t line_find(const surf_mclain *m, uint64_t k)
+{
+	for (size_t s = line_home(m, k);; s = (s + 1) & m->tmask) {
+		uint32_t p = m->table[s];
+
+		if (p == SURF_NONE)
+			return SIZE_MAX;
+		if (m->lines[p] == k)
+			return s;
+	}
+}
+
+/* List_Append. */
+static int line_append(surf_mclain *m, uint64_t k)
+{
+	size_t s = line_home(m, k);
+
+	if (m->n_lines >= m->lines_cap)
+		return ERR_INTERNAL;
+	while (m->table[s] != SURF_NONE)
+		s = (s + 1) & m->tmask;
+	m->table[s] = (uint32_t)m->n_lines;
+	m->lines[m->n_lines++] = k;
+	return 0;
+}
+
+/* List_Delete of the line in table slot s. */
+static void line_delete(surf_mclain *m, size_t s)
+{
+	uint32_t p = m->table[s];
+	uint32_t last = (uint32_t)(m->n_lines - 1);
+	size_t i, j;
+
+	if (p != last) {
+		size_t s2 = line_find(m, m->lines[last]);
+
+		m->table[s2] = p;
+		m->lines[p] = m->lines[last];
+	}
+	m->n_lines--;
+
+	/* Backward-shift deletion keeps the probe sequences unbroken. */
+	i = s;
+	for (;;) {
+		m->table[i] = SURF_NONE;
+		j = i;
+		for (;;) {
+			size_t h;
+
+			j = (j + 1) & m->tmask;
+			if (m->table[j] == SURF_NONE)
+				return;
+			h = line_home(m, m->lines[m->table[j]]);
+			if (i <= j ? (i < h && h <= j) : (i < h || h <= j))
+				continue;
+			m->table[i] = m->table[j];
+			i = j;
+			break;
+		}
+	}
+}
+
+/*
+ * A new triangle has the directed edge x->y with its interior on the left:
+ * if x->y is an open line it is now closed (List_Delete), otherwise y->x
+ * opens (List_Append). `fresh`: x or y was Unconnected, so the line cannot
+ * be in the list and no search is needed.
+ */
+static int line_toggle(surf_mclain *m, uint32_t x, uint32_t y, int fresh)
+{
+	if (!fresh) {
+		size_t s = line_find(m, line_key(x, y));
+
+		if (s != SIZE_MAX) {
+			line_delete(m, s);
+			return 0;
+		}
+		/* y->x open too would mean a second triangle on this side. */
+		if (line_find(m, line_key(y, x)) != SIZE_MAX)
+			return ERR_INTERNAL;
+	}
+	return line_append(m, line_key(y, x));
+}
+
+/* ----------------------------------------------------------------- grid */
+
+static inline int cell_x(const surf_mclain *m, double x)
+{
+	double t = (x - m->x0) * m->ix;
+
+	if (!(t > 0.0))
+		return 0;
+	if (t >= (double)m->gx)
+		return m->gx - 1;
+	return (int)t;
+}
+
+static inline int cell_y(const surf_mclain *m, double y)
+{
+	double t = (y - m->y0) * m->iy;
+
+	if (!(t > 0.0))
+		return 0;
+	if (t >= (double)m->gy)
+		return m->gy - 1;
+	return (int)t;
+}
+
+/*
+ * Buckets the used points (m->used[0..n)) by counting sort; internal index
+ * = position in bucket order.
+ */
+static void grid_build(surf_mclain *m, const surf_point *pts, size_t n)
+{
+	double w, h, cells;
+	size_t n_cells;
+
+	m->x0 = m->x1 = pts[m->used[0]].x;
+	m->y0 = m->y1 = pts[m->used[0]].y;
+	for (size_t k = 1; k < n; k++) {
+		const surf_point *p = &pts[m->used[k]];
+
+		m->x0 = fmin(m->x0, p->x);
+		m->x1 = fmax(m->x1, p->x);
+		m->y0 = fmin(m->y0, p->y);
+		m->y1 = fmax(m->y1, p->y);
+	}
+	w = m->x1 - m->x0;
+	h = m->y1 - m->y0;
+	cells = fmax(1.0, (double)n / 2.0);
+	if (w > 0.0 && h > 0.0 && isfinite(w / h) && isfinite(h / w)) {
+		double gx = ceil(sqrt(cells * w / h));
+
+		gx = fmin(fmax(gx, 1.0), cells);
+		m->gx = (int)gx;
+		m->gy = (int)fmin(fmax(ceil(cells / gx), 1.0), cells);
+	} else if (w > 0.0 && (!(h > 0.0) || w > h)) {
+		m->gx = (int)cells;
+		m->gy = 1;
+	} else {
+		m->gx = 1;
+		m->gy = (int)cells;
+	}
+	/* Overflowing w (1e308 spreads) leaves ix = 0: one column, still right. */
+	m->ix = w > 0.0 && isfinite(w) ? m->gx / w : 0.0;
+	m->iy = h > 0.0 && isfinite(h) ? m->gy / h : 0.0;
+
+	n_cells = (size_t)m->gx * (size_t)m->gy;
+	memset(m->cstart, 0, (n_cells + 1) * sizeof(*m->cstart));
+	for (size_t k = 0; k < n; k++) {
+		const surf_point *p = &pts[m->used[k]];
+		uint32_t c = (uint32_t)cell_y(m, p->y) * (uint32_t)m->gx +
+			     (uint32_t)cell_x(m, p->x);
+
+		m->cellof[k] = c;
+		m->cstart[c + 1]++;
+	}
+	for (size_t c = 0; c < n_cells; c++)
+		m->cstart[c + 1] += m->cstart[c];
+	for (size_t k = 0; k < n; k++) {
+		uint32_t pos = m->cstart[m->cellof[k]]++;
+		const surf_point *p = &pts[m->used[k]];
+
+		m->orig[pos] = m->used[k];
+		m->xy[2 * pos] = p->x;
+		m->xy[2 * pos + 1] = p->y;
+	}
+	/* cstart[c] now holds the end of c: shift back to starts. */
+	for (size_t c = n_cells; c > 0; c--)
+		m->cstart[c] = m->cstart[c - 1];
+	m->cstart[0] = 0;
+}
+
+static void box_clip(box *b, int gx, int gy)
+{
+	if (b->i0 < 0)
+		b->i0 = 0;
+	if (b->j0 < 0)
+		b->j0 = 0;
+	if (b->i1 > gx - 1)
+		b->i1 = gx - 1;
+	if (b->j1 > gy - 1)
+		b->j1 = gy - 1;
+}
+
+/*
+ * The cells that can hold a point strictly left of u->v: the bounding box
+ * of the grid rectangle clipped by the closed half-plane, widened by a cell
+ * (conservative against rounding; exactness comes from the predicates).
+ */
+static box halfplane_box(const surf_mclain *m, const double *pu,
+			 const double *pv)
+{
+	double dx = pv[0] - pu[0], dy = pv[1] - pu[1];
+	double W = m->x1 - m->x0, H = m->y1 - m->y0;
+	double cx[4] = { m->x0, m->x1, m->x1, m->x0 };
+	double cy[4] = { m->y0, m->y0, m->y1, m->y1 };
+	double tol = 1e-9 * (fabs(dx) + fabs(dy)) * (W + H);
+	double slack = 1e-9 * (W + H);
+	double bx0 = INFINITY, bx1 = -INFINITY, by0 = INFINITY, by1 = -INFINITY;
+	box b;
+
+#define INCLUDE(px, py)                                                       \
+	do {                                                                  \
+		double qx_ = fmin(fmax((px), m->x0), m->x1);                  \
+		double qy_ = fmin(fmax((py), m->y0), m->y1);                  \
+		bx0 = fmin(bx0, qx_);                                         \
+		bx1 = fmax(bx1, qx_);                                         \
+		by0 = fmin(by0, qy_);                                         \
+		by1 = fmax(by1, qy_);                                         \
+	} while (0)
+
+	for (int c = 0; c < 4; c++) {
+		double s = dx * (cy[c] - pu[1]) - dy * (cx[c] - pu[0]);
+
+		if (!(s < -tol))
+			INCLUDE(cx[c], cy[c]);
+	}
+	if (dy != 0.0) {
+		for (int k = 0; k < 2; k++) {
+			double y = k ? m->y1 : m->y0;
+			double x = pu[0] + dx * (y - pu[1]) / dy;
+
+			if (x >= m->x0 - slack && x <= m->x1 + slack)
+				INCLUDE(x, y);
+		}
+	}
+	if (dx != 0.0) {
+		for (int k = 0; k < 2; k++) {
+			double x = k ? m->x1 : m->x0;
+			double y = pu[1] + dy * (x - pu[0]) / dx;
+
+			if (y >= m->y0 - slack && y <= m->y1 + slack)
+				INCLUDE(x, y);
+		}
+	}
+#undef INCLUDE
+	if (!(bx0 <= bx1) || !(by0 <= by1)) {
+		b.i0 = b.j0 = 1;
+		b.i1 = b.j1 = 0;
+		return b;
+	}
+	b.i0 = cell_x(m, bx0) - 1;
+	b.i1 = cell_x(m, bx1) + 1;
+	b.j0 = cell_y(m, by0) - 1;
+	b.j1 = cell_y(m, by1) + 1;
+	box_clip(&b, m->gx, m->gy);
+	return b;
+}
+
+/*
+ * Narrows `b` to the cells meeting the circle through u, v, p (p strictly
+ * left of u->v, orient = its orientation value), with a margin covering
+ * the rounding of the centre and radius. Leaves `b` alone when the circle
+ * is too ill-conditioned to bound safely.
+ */
+static void circle_narrow(const surf_mclain *m, const double *pu,
+			  const double *pv, const double *pp, double orient,
+			  box *b)
+{
+	double d1x = pv[0] - pu[0], d1y = pv[1] - pu[1];
+	double d2x = pp[0] - pu[0], d2y = pp[1] - pu[1];
+	double l1 = d1x * d1x + d1y * d1y, l2 = d2x * d2x + d2y * d2y;
+	double den = 2.0 * orient;
+	double ox = (d2y * l1 - d1y * l2) / den;
+	double oy = (d1x * l2 - d2x * l1) / den;
+	double r = sqrt(ox * ox + oy * oy);
+	double cond = sqrt(l1 * l2) / fabs(orient);
+	double margin, cx, cy;
+	box c;
+
+	if (!isfinite(r) || !isfinite(cond) || cond > 1e6)
+		return;
+	cx = pu[0] + ox;
+	cy = pu[1] + oy;
+	margin = r * (1e-9 + 256.0 * 1.1102230246251565e-16 * cond * cond) +
+		 1e-14 * (fabs(pu[0]) + fabs(pu[1]) + fabs(cx) + fabs(cy));
+	if (!isfinite(margin))
+		return;
+	r += margin;
+	c.i0 = cell_x(m, cx - r);
+	c.i1 = cell_x(m, cx + r);
+	c.j0 = cell_y(m, cy - r);
+	c.j1 = cell_y(m, cy + r);
+	if (c.i0 > b->i0)
+		b->i0 = c.i0;
+	if (c.i1 < b->i1)
+		b->i1 = c.i1;
+	if (c.j0 > b->j0)
+		b->j0 = c.j0;
+	if (c.j1 < b->j1)
+		b->j1 = c.j1;
+}
+
+/* ---------------------------------------------------------------- search */
+
+typedef struct search {
+	uint32_t u, v;
+	const double *pu, *pv;
+	uint32_t best;
+	double best_orient;
+	size_t n_ties;
+	int changed;
+} search;
+
+static void scan_cell(surf_mclain *m, search *s, size_t c)
+{
+	uint32_t end = m->cstart[c + 1];
+
+	for (uint32_t q = m->cstart[c]; q < end; q++) {
+		const double *pq = m->xy + 2 * (size_t)q;
+		double o, ic;
+
+		if (q == s->u || q == s->v)
+			continue;
+		o = surf_orient2d(s->pu, s->pv, pq);
+		if (!(o > 0.0))
+			continue;
+		if (s->best != SURF_NONE) {
+			ic = surf_incircle(s->pu, s->pv,
+					   m->xy + 2 * (size_t)s->best, pq);
+			if (ic < 0.0)
+				continue;
+			if (ic == 0.0) {
+				m->ties[s->n_ties++] = q;
+				continue;
+			}
+		}
+		s->best = q;
+		s->best_orient = o;
+		m->ties[0] = q;
+		s->n_ties = 1;
+		s->changed = 1;
+	}
+}
+
+static inline int in_range(int x, int lo, int hi)
+{
+	return x >= lo && x <= hi;
+}
+
+/*
+ * Find point(s) for line u->v (Appendix A.1, part 2). Returns the number
+ * of optimal points, in m->ties (0: none, the line is a boundary line).
+ */
+static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
+{
+	search s;
+	box lim;
+	int ci, cj, gx = m->gx;
+
+	s.u = u;
+	s.v = v;
+	s.pu = m->xy + 2 * (size_t)u;
+	s.pv = m->xy + 2 * (size_t)v;
+	s.best = SURF_NONE;
+	s.best_orient = 0.0;
+	s.n_ties = 0;
+	lim = halfplane_box(m, s.pu, s.pv);
+	if (lim.i0 > lim.i1 || lim.j0 > lim.j1)
+		return 0;
+	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]));
+	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]));
+
+	for (int R = 0;; R++) {
+		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
+		int a, b;
+
+		s.changed = 0;
+		/* bottom and top rows of the ring */
+		a = ilo > lim.i0 ? ilo : lim.i0;
+		b = ihi < lim.i1 ? ihi : lim.i1;
+		if (in_range(jlo, lim.j0, lim.j1))
+			for (int i = a; i <= b; i++)
+				scan_cell(m, &s, (size_t)jlo * gx + i);
+		if (R > 0 && in_range(jhi, lim.j0, lim.j1))
+			for (int i = a; i <= b; i++)
+				scan_cell(m, &s, (size_t)jhi * gx + i);
+		/* left and right columns, without the corners */
+		a = jlo + 1 > lim.j0 ? jlo + 1 : lim.j0;
+		b = jhi - 1 < lim.j1 ? jhi - 1 : lim.j1;
+		if (R > 0 && in_range(ilo, lim.i0, lim.i1))
+			for (int j = a; j <= b; j++)
+				scan_cell(m, &s, (size_t)j * gx + ilo);
+		if (R > 0 && in_range(ihi, lim.i0, lim.i1))
+			for (int j = a; j <= b; j++)
+				scan_cell(m, &s, (size_t)j * gx + ihi);
+
+		if (s.changed)
+			circle_narrow(m, s.pu, s.pv,
+				      m->xy + 2 * (size_t)s.best,
+				      s.best_orient, &lim);
+		if (ilo <= lim.i0 && ihi >= lim.i1 && jlo <= lim.j0 &&
+		    jhi >= lim.j1)
+			break;
+	}
+	return s.n_ties;
+}
+
+/* ------------------------------------------------------------ the fan */
+
+/* a before b: b is further counter-clockwise around u than a. */
+static inline int fan_before(const surf_mclain *m, const double *pu,
+			     uint32_t a, uint32_t b)
+{
+	return surf_orient2d(pu, m->xy + 2 * (size_t)a,
+			     m->xy + 2 * (size_t)b) > 0.0;
+}
+
+static void fan_sift(const surf_mclain *m, const double *pu, uint32_t *t,
+		     size_t root, size_t n)
+{
+	for (;;) {
+		size_t c = 2 * root + 1;
+		uint32_t tmp;
+
+		if (c >= n)
+			return;
+		if (c + 1 < n && fan_before(m, pu, t[c], t[c + 1]))
+			c++;
+		if (!fan_before(m, pu, t[root], t[c]))
+			return;
+		tmp = t[root];
+		t[root] = t[c];
+		t[c] = tmp;
+		root = c;
+	}
+}
+
+/* Sorts the cocircular points by increasing angle at u from u->v. */
+static void fan_sort(const surf_mclain *m, const double *pu, uint32_t *t,
+		     size_t n)
+{
+	if (n <= 8) {
+		for (size_t i = 1; i < n; i++) {
+			uint32_t x = t[i];
+			size_t j = i;
+
+			while (j > 0 && fan_before(m, pu, x, t[j - 1])) {
+				t[j] = t[j - 1];
+				j--;
+			}
+			t[j] = x;
+		}
+		return;
+	}
+	for (size_t i = n / 2; i-- > 0;)
+		fan_sift(m, pu, t, i, n);
+	for (size_t end = n - 1; end > 0; end--) {
+		uint32_t tmp = t[0];
+
+		t[0] = t[end];
+		t[end] = tmp;
+		fan_sift(m, pu, t, 0, end);
+	}
+}
+
+/* Writes triangle (a, b, c) (counter-clockwise) and updates the line list. */
+static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c)
+{
+	int fresh = m->status[c] == ST_NOT_CONN;
+	int ret;
+
+	if (m->n_tris >= m->bound)
+		return ERR_INTERNAL;
+	if (m->n_tris >= m->cap)
+		return SURF_E_CAPACITY;
+	m->tris[m->n_tris].v[0] = a;
+	m->tris[m->n_tris].v[1] = b;
+	m->tris[m->n_tris].v[2] = c;
+	m->n_tris++;
+
+	ret = line_toggle(m, a, b, 0);
+	if (!ret)
+		ret = line_toggle(m, b, c, fresh);
+	if (!ret)
+		ret = line_toggle(m, c, a, fresh);
+	if (m->status[c] == ST_NOT_CONN)
+		m->status[c] = ST_CONN;
+	return ret;
+}
+
+/* ------------------------------------------------------------ the driver */
+
+static int triangulate(surf_mclain *m, size_t n)
+{
+	uint32_t p1 = 0, p2 = SURF_NONE;
+	double cx = 0.5 * (m->x0 + m->x1), cy = 0.5 * (m->y0 + m->y1);
+	double best = INFINITY;
+	int ret;
+
+	/* P1: the point nearest the centre of the region. */
+	for (uint32_t k = 0; k < n; k++) {
+		double dx = m->xy[2 * k] - cx, dy = m->xy[2 * k + 1] - cy;
+		double d = dx * dx + dy * dy;
+
+		if (d < best) {
+			best = d;
+			p1 = k;
+		}
+	}
+	/* P2: its nearest neighbour, exactly (so P1-P2 is a Delaunay edge). */
+	for (uint32_t k = 0; k < n; k++) {
+		if (k == p1)
+			continue;
+		if (p2 == SURF_NONE ||
+		    surf_cmp_dist(m->xy + 2 * (size_t)p1, m->xy + 2 * (size_t)k,
+				  m->xy + 2 * (size_t)p2) < 0)
+			p2 = k;
+	}
+	m->status[p1] = ST_CONN;
+	m->status[p2] = ST_CONN;
+	ret = line_append(m, line_key(p2, p1));
+	if (!ret)
+		ret = line_append(m, line_key(p1, p2));
+
+	while (!ret && m->n_lines > 0) {
+		/* List_Pop: the line stays listed until a triangle closes it. */
+		uint64_t k = m->lines[m->n_lines - 1];
+		uint32_t u = (uint32_t)(k >> 32), v = (uint32_t)k;
+		size_t nt = find_points(m, u, v);
+		uint32_t prev;
+
+		if (nt == 0) {
+			/* No point: u->v is a Boundary line. */
+			line_delete(m, line_find(m, k));
+			m->bound_lines++;
+			continue;
+		}
+		if (nt > 1)
+			fan_sort(m, m->xy + 2 * (size_t)u, m->ties, nt);
+		prev = v;
+		for (size_t i = 0; i < nt && !ret; i++) {
+			ret = emit_triangle(m, u, prev, m->ties[i]);
+			prev = m->ties[i];
+		}
+	}
+	return ret;
+}
+
+/* -------------------------------------------------------------- public */
+
+size_t surf_mclain_bound(size_t n_pts)
+{
+	return n_pts < 3 ? 0 : 2 * n_pts - 5;
+}
+
+void surf_mclain_free(surf_mclain *m)
+{
+	if (!m)
+		return;
+	free(m->flag);
+	free(m->dup_of);
+	free(m->cellof);
+	free(m->used);
+	free(m->orig);
+	free(m->xy);
+	free(m->status);
+	free(m->ties);
+	free(m->cstart);
+	free(m->lines);
+	free(m->table);
+	free(m);
+}
+
+int surf_mclain_new(size_t max_pts, surf_mclain **out)
+{
+	surf_mclain *m;
+	size_t n;
+
+	if (!out)
+		return -EINVAL;
+	*out = NULL;
+	if (max_pts >= (size_t)1 << 30)
+		return -EINVAL;
+	n = max_pts < 3 ? 3 : max_pts;
+	m = calloc(1, sizeof(*m));
+	if (!m)
+		return -ENOMEM;
+	m->max_pts = max_pts;
+	m->lines_cap = 3 * n + 8;
+	m->tmask = surf_pow2(2 * m->lines_cap) - 1;
+	m->flag = malloc(n * sizeof(*m->flag));
+	m->dup_of = malloc(n * sizeof(*m->dup_of));
+	m->cellof = malloc(n * sizeof(*m->cellof));
+	m->used = malloc(n * sizeof(*m->used));
+	m->orig = malloc(n * sizeof(*m->orig));
+	m->xy = malloc(2 * n * sizeof(*m->xy));
+	m->status = malloc(n * sizeof(*m->status));
+	m->ties = malloc(n * sizeof(*m->ties));
+	m->cstart = malloc((n + 2) * sizeof(*m->cstart));
+	m->lines = malloc(m->lines_cap * sizeof(*m->lines));
+	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
+	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
+	    !m->xy || !m->status || !m->ties || !m->cstart || !m->lines ||
+	    !m->table) {
+		surf_mclain_free(m);
+		return -ENOMEM;
+	}
+	for (size_t i = 0; i <= m->tmask; i++)
+		m->table[i] = SURF_NONE;
+	*out = m;
+	return 0;
+}
+
+/* Empties the line list (after a run that stopped early). */
+static void lines_clear(surf_mclain *m)
+{
+	for (size_t i = 0; i < m->n_lines; i++) {
+		size_t s = line_find(m, m->lines[i]);
+
+		if (s != SIZE_MAX)
+			m->table[s] = SURF_NONE;
+	}
+	m->n_lines = 0;
+}
+
+/* Nonzero when every used point lies on one line. */
+static int all_collinear(const surf_point *pts, const uint32_t *used, size_t n)
+{
+	double a[2] = { pts[used[0]].x, pts[used[0]].y };
+	double b[2] = { pts[used[1]].x, pts[used[1]].y };
+
+	for (size_t k = 2; k < n; k++) {
+		double c[2] = { pts[used[k]].x, pts[used[k]].y };
+
+		if (surf_orient2d(a, b, c) != 0.0)
+			return 0;
+	}
+	return 1;
+}
+
+int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
+		    const surf_mclain_opts *opts, surf_tri *tris, size_t cap,
+		    size_t *n_tris, surf_mclain_report *report)
+{
+	static const surf_mclain_opts no_opts;
+	surf_mclain_report rep;
+	size_t n = 0, n_dups;
+	int ret;
+
+	if (!m || !n_tris || (n_pts && !pts) || (cap && !tris))
+		return -EINVAL;
+	*n_tris = 0;
+	memset(&rep, 0, sizeof(rep));
+	if (report)
+		*report = rep;
+	if (!opts)
+		opts = &no_opts;
+	if (n_pts > m->max_pts || (opts->n_deleted && !opts->deleted) ||
+	    (opts->n_boundary && !opts->boundary))
+		return -EINVAL;
+
+	memset(m->flag, PF_USE, n_pts);
+	for (size_t i = 0; i < opts->n_deleted; i++) {
+		if (opts->deleted[i] >= n_pts)
+			return SURF_E_INDEX;
+		m->flag[opts->deleted[i]] = PF_DELETED;
+	}
+	for (size_t i = 0; i < n_pts; i++)
+		if (m->flag[i] == PF_USE &&
+		    (!isfinite(pts[i].x) || !isfinite(pts[i].y)))
+			return SURF_E_NONFINITE;
+
+	n_dups = surf_dedup(pts, n_pts, m->flag, m->table, m->tmask,
+			    m->dup_of);
+	for (size_t i = 0; i <= m->tmask; i++)
+		m->table[i] = SURF_NONE;
+	if (n_dups) {
+		for (size_t i = 0; i < n_pts; i++) {
+			if (m->dup_of[i] == SURF_NONE)
+				continue;
+			if (!rep.n_duplicates) {
+				rep.first_duplicate = (uint32_t)i;
+				rep.first_duplicate_of = m->dup_of[i];
+			}
+			rep.n_duplicates++;
+			m->flag[i] = PF_DUP;
+		}
+		if (report)
+			*report = rep;
+		if (opts->strict)
+			return SURF_E_DUPLICATE;
+	}
+
+	for (size_t i = 0; i < n_pts; i++)
+		if (m->flag[i] == PF_USE)
+			m->used[n++] = (uint32_t)i;
+	rep.n_used = n;
+	if (report)
+		*report = rep;
+	if (n < 3)
+		return n == 0 && n_pts == 0 ? SURF_E_TOO_FEW : SURF_E_TOO_FEW;
+	if (all_collinear(pts, m->used, n))
+		return SURF_E_COLLINEAR;
+
+	grid_build(m, pts, n);
+	memset(m->status, ST_NOT_CONN, n);
+	m->tris = tris;
+	m->cap = cap;
+	m->bound = surf_mclain_bound(n);
+	m->n_tris = 0;
+	m->bound_lines = 0;
+	m->n_lines = 0;
+
+	ret = triangulate(m, n);
+	if (ret) {
+		lines_clear(m);
+		m->tris = NULL;
+		return ret;
+	}
+	for (size_t t = 0; t < m->n_tris; t++)
+		for (int k = 0; k < 3; k++)
+			tris[t].v[k] = m->orig[tris[t].v[k]];
+	*n_tris = m->n_tris;
+	rep.n_hull = m->bound_lines;
+	if (report)
+		*report = rep;
+	m->tris = NULL;
+	return 0;
+}
