@@ -56,6 +56,10 @@ static const struct key keys[] = {
 	{ "station", "calibration", T_PATH, OFF(calibration), 1, 0,
 	  "fixtures/calib/std/calib.yml",
 	  "Calibration file (OpenCV YAML, from `station calibrate`)", NULL, 0 },
+	{ "station", "default_patient", T_STRING, OFF(default_patient), 1, 0,
+	  "unassigned",
+	  "Patient identifier of captures that name none (the foot switch never does)",
+	  NULL, 0 },
 	{ "station", "log_level", T_ENUM, OFF(log_level), 0, 0, "info",
 	  "Messages up to this level are logged: err, warning, notice, info, debug",
 	  log_levels, 3 },
@@ -93,6 +97,9 @@ static const struct key keys[] = {
 	  "gpio: the projector is on when the line is low", NULL, 0 },
 	{ "projector", "max_on_ms", T_INT, OFF(max_on_ms), 1, 5000, "1000",
 	  "The projector is never on longer than this (ms)", NULL, 0 },
+	{ "projector", "sim_state_file", T_PATH, OFF(sim_state_file), 0, 0, "",
+	  "simulated: file whose first byte shows the state, 1 on / 0 off (empty = none)",
+	  NULL, 0 },
 	{ "projector", "settle_ms", T_INT, OFF(settle_ms), 0, 1000, "20",
 	  "Time after switching for the light to settle before a frame may start (ms)",
 	  NULL, 0 },
@@ -108,8 +115,6 @@ static const struct key keys[] = {
 	{ "trigger", "debounce_ms", T_INT, OFF(debounce_ms), 0, 2000, "50",
 	  "Edges closer than this to the last accepted one are ignored (ms)",
 	  NULL, 0 },
-	{ "trigger", "patient", T_STRING, OFF(trig_patient), 1, 0, "unassigned",
-	  "Patient identifier of visits started by the trigger", NULL, 0 },
 
 	{ "control", "socket", T_PATH, OFF(socket_path), 1, 0, "data/stationd.sock",
 	  "UNIX socket of the daemon (mode 0660)", NULL, 0 },
@@ -501,8 +506,9 @@ static void validate(struct parse *p)
 	if (c->cam_backend == ST_CAM_REPLAY && !c->replay_dir[0])
 		report(p, LINE(replay_dir),
 		       "camera.replay_dir: must be set for backend replay");
-	if (st_patient_check(c->trig_patient, why, sizeof(why)) < 0)
-		report(p, LINE(trig_patient), "trigger.patient: %s", why);
+	if (st_patient_check(c->default_patient, why, sizeof(why)) < 0)
+		report(p, LINE(default_patient), "station.default_patient: %s",
+		       why);
 	if (c->cam_backend == ST_CAM_V4L2 && !c->cam_device[0])
 		report(p, LINE(cam_device),
 		       "camera.device: must be set for backend v4l2");
@@ -743,4 +749,29 @@ int st_config_peer_allowed(const st_config *cfg, uid_t self, uid_t uid,
 		return uid == self;
 	return in_list(&cfg->allowed_uids, uid) ||
 	       in_list(&cfg->allowed_gids, gid);
+}
+
+int st_config_load_cli(const char *path, st_config *cfg, int *found)
+{
+	const char *env = getenv("STATION_CONF");
+	size_t n_err = 0;
+	int rc;
+
+	*found = 0;
+	if (!path && env && *env)
+		path = env;
+	if (!path) {
+		if (access("station.conf", F_OK) != 0) {
+			st_config_defaults(cfg);
+			return 0;
+		}
+		path = "station.conf";
+	}
+	rc = st_config_load(path, cfg, NULL, NULL, &n_err);
+	if (rc == -EINVAL)
+		fprintf(stderr, "%s: %zu error(s) in the configuration\n", path,
+			n_err);
+	if (rc == 0)
+		*found = 1;
+	return rc;
 }

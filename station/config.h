@@ -42,6 +42,7 @@ typedef struct st_config {
 	char station_name[64];
 	char data_dir[ST_CONFIG_PATH_MAX];
 	char calibration[ST_CONFIG_PATH_MAX];
+	char default_patient[65];
 	int log_level; /* 3 err .. 7 debug (syslog levels) */
 
 	/* [camera] */
@@ -61,6 +62,7 @@ typedef struct st_config {
 	int proj_active_low;
 	int max_on_ms;
 	int settle_ms;
+	char sim_state_file[ST_CONFIG_PATH_MAX];
 
 	/* [trigger] */
 	int trig_enabled;
@@ -68,7 +70,6 @@ typedef struct st_config {
 	int trig_line;
 	int trig_active_low;
 	int debounce_ms;
-	char trig_patient[65];
 
 	/* [control] */
 	char socket_path[108]; /* sun_path */
@@ -144,6 +145,14 @@ int st_config_key_info(size_t i, st_config_keyinfo *out);
  */
 int st_config_peer_allowed(const st_config *cfg, uid_t self, uid_t uid,
 			   gid_t gid);
+
+/*
+ * For the CLI: loads `path`, or when NULL $STATION_CONF, or ./station.conf;
+ * when no file was named and ./station.conf does not exist, the defaults
+ * (*found = 0). Errors are printed to stderr; returns 0 or a negative
+ * errno / -EINVAL.
+ */
+int st_config_load_cli(const char *path, st_config *cfg, int *found);
 
 /* Resolves a relative path against the config's base_dir into out. */
 int st_config_path(const st_config *cfg, const char *path, char *out,

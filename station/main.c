@@ -14,6 +14,9 @@ static const st_command commands[] = {
 	{ "quality", "triangle quality and surface measures of a model", st_cmd_quality },
 	{ "export", "write the mesh as PLY, OBJ or STL", st_cmd_export },
 	{ "model", "the whole package: boundary, triangulate, export", st_cmd_model },
+	{ "capture", "capture a visit (through stationd, or --replay DIR in-process)", st_cmd_capture },
+	{ "list", "list the visits of the store (SQLite index)", st_cmd_list },
+	{ "devices", "cameras (V4L2, libcamera) and GPIO chips/lines found", st_cmd_devices },
 };
 
 static void usage(FILE *out)

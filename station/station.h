@@ -37,6 +37,9 @@ int st_cmd_triangulate(int argc, char **argv);
 int st_cmd_quality(int argc, char **argv);
 int st_cmd_export(int argc, char **argv);
 int st_cmd_model(int argc, char **argv);
+int st_cmd_capture(int argc, char **argv);
+int st_cmd_list(int argc, char **argv);
+int st_cmd_devices(int argc, char **argv);
 
 /*
  * Atomic file output: write through `writer` to a temporary file in the

@@ -238,7 +238,7 @@ int t_config_syntax(int argc, char **argv)
 	CHECK(load("[projector]\nbackend = gpio\nline = 3\n[trigger]\nenabled = yes\nline = 3\n",
 		   &cfg, &m, &n_err) == -EINVAL);
 	CHECK(t_msgs_has(&m, "bad.conf:6: trigger.line: line 3 of gpiochip0 is the projector's line"));
-	CHECK(load("[trigger]\npatient = ../../etc\n", &cfg, &m, &n_err) == -EINVAL);
+	CHECK(load("[station]\ndefault_patient = ../../etc\n", &cfg, &m, &n_err) == -EINVAL);
 	CHECK(n_err == 1);
 	if (t_failures)
 		t_msgs_dump(&m);
