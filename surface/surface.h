@@ -133,14 +133,26 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 /* ------------------------------------------------------------- boundary */
 
 typedef struct surf_boundary_opts {
-	unsigned rows, cols; /* grid resolution; 0, 0 = default from n */
+	unsigned rows, cols; /* grid resolution; 0, 0 = default from n:
+			      * 35x40 for 2,000 points, scaled by sqrt(n) */
 	double angle_deg;    /* angle constraint threshold; 0 = 90 */
+	/* Nonzero: the thesis method only (grid walk, repair, enclosure,
+	 * angle constraint), without the concavity tracing that goes beyond
+	 * the thesis. The result is still simple and encloses every point. */
+	int thesis_only;
 } surf_boundary_opts;
 
 typedef struct surf_boundary_report {
 	unsigned rows, cols; /* the resolution used */
 	size_t n_preliminary; /* vertices before the angle constraint */
 	size_t n_repaired;    /* crossings found and repaired */
+	size_t n_enclosed;    /* points inserted by the recursive enclosure */
+	size_t n_traced;      /* vertices added by concavity tracing */
+	size_t n_smoothed;    /* vertices removed by the angle constraint */
+	size_t n_kept;        /* sharp vertices the constraint had to keep */
+	int fallback;         /* 1: the grid walk failed, the convex hull
+			       * was the starting polygon instead */
+	double spacing;       /* median dot spacing found (x-y units) */
 } surf_boundary_report;
 
 /* Vertices a boundary of n points can have at most (n). */
@@ -148,7 +160,13 @@ size_t surf_boundary_bound(size_t n_pts);
 
 /*
  * Boundary generation (thesis 3.5.3): a simple polygon of point indices,
- * counter-clockwise seen from +z. `deleted` (may be NULL) are left out.
+ * counter-clockwise seen from +z, with every point not deleted inside it or
+ * on it. `deleted` (may be NULL) are left out; of coincident (x,y) points
+ * only the lowest index can be a vertex. Writes at most `cap` indices
+ * (surf_boundary_bound(n_pts) suffices) to `out`, their count to *n_out.
+ * `opts` and `report` may be NULL. Errors: SURF_E_TOO_FEW,
+ * SURF_E_COLLINEAR, SURF_E_NONFINITE, SURF_E_INDEX (a deleted index),
+ * SURF_E_CAPACITY, -EINVAL (grid too large), -ENOMEM.
  */
 int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 			   const uint32_t *deleted, size_t n_deleted,
@@ -159,6 +177,15 @@ int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 /*
  * The boundary from projector labels: the outer contour of the labelled
  * lattice. labels[2*i], labels[2*i+1] = row, col of point i (-1 = none).
+ * The region is the union of the lattice cells with at least three
+ * labelled corners (a square, or the triangle of the three); the result is
+ * its outer contour, so holes inside do not matter and concave sides are
+ * followed exactly. Where two parts of the region touch at one dot only,
+ * the smaller part is left out (so the polygon stays simple).
+ * Errors: SURF_E_TOO_FEW, SURF_E_COLLINEAR (no cell with three labelled
+ * corners), SURF_E_DUPLICATE (two points with one label), SURF_E_INDEX
+ * (a label out of 0..1000000), SURF_E_BOUNDARY (the contour crosses itself
+ * in x-y), SURF_E_CAPACITY, -ENOMEM.
  */
 int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 			      size_t n_pts, uint32_t *out, size_t cap,
@@ -167,11 +194,25 @@ int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 /*
  * Checks that `idx` is a simple counter-clockwise polygon over `pts`.
  * On SURF_E_BOUNDARY, *seg_a and *seg_b (may be NULL) name the positions in
- * idx of the first two segments that cross (or the repeated vertex).
+ * idx of the first two segments that cross (segment k joins idx[k] and
+ * idx[k+1], the last one idx[n_idx-1] and idx[0]); for a repeated vertex
+ * they are the two positions where it occurs; for a clockwise or
+ * degenerate polygon both are n_idx. Other errors: SURF_E_TOO_FEW (fewer
+ * than 3), SURF_E_INDEX, SURF_E_NONFINITE.
  */
 int surf_boundary_check(const surf_point *pts, size_t n_pts,
 			const uint32_t *idx, size_t n_idx, size_t *seg_a,
 			size_t *seg_b);
+
+/*
+ * Counts the points (not deleted, not coincident with a vertex) strictly
+ * outside the simple polygon `idx`; *first (may be NULL) is the lowest
+ * such index, or UINT32_MAX if none.
+ */
+int surf_boundary_count_outside(const surf_point *pts, size_t n_pts,
+				const uint32_t *deleted, size_t n_deleted,
+				const uint32_t *idx, size_t n_idx,
+				size_t *n_outside, uint32_t *first);
 
 /* -------------------------------------------------------------- quality */
 
