@@ -81,11 +81,13 @@ struct surf_mclain {
 	int gx, gy;
 	double x0, y0, x1, y1, ix, iy;
 
-	/* the line list */
-	uint64_t *lines;
-	size_t n_lines, lines_cap;
-	uint32_t *table;
-	size_t tmask;
+	/* the line list: a queue (append at the tail, pop at the head) and
+	 * the hash set of the open lines (O(1) search and delete) */
+	uint64_t *queue;
+	size_t q_head, q_tail, q_cap;
+	uint64_t *table;
+	size_t tmask, n_open, open_cap;
+	uint64_t last_append;
 
 	/* output */
 	surf_tri *tris;
@@ -95,73 +97,72 @@ struct surf_mclain {
 
 /* ------------------------------------------------------------ line list */
 
+#define LINE_EMPTY UINT64_MAX
+
 static inline uint64_t line_key(uint32_t u, uint32_t v)
 {
 	return (uint64_t)u << 32 | v;
 }
 
+/*
+ * The home slot keeps the lines of one point together and, since internal
+ * indices follow the buckets, lines that are near in the plane near in
+ * memory.
+ */
 static inline size_t line_home(const surf_mclain *m, uint64_t k)
 {
-	uint64_t h = k * 0x9E3779B97F4A7C15ull;
-
-	h ^= h >> 31;
-	return (size_t)h & m->tmask;
+	return (size_t)((k >> 31) ^ (k & 1)) & m->tmask;
 }
 
 /* The table slot holding line k, or SIZE_MAX. */
-static size_t line_find(const surf_mclain *m, uint64_t k)
+static inline size_t line_find(const surf_mclain *m, uint64_t k)
 {
 	for (size_t s = line_home(m, k);; s = (s + 1) & m->tmask) {
-		uint32_t p = m->table[s];
+		uint64_t e = m->table[s];
 
-		if (p == SURF_NONE)
-			return SIZE_MAX;
-		if (m->lines[p] == k)
+		if (e == k)
 			return s;
+		if (e == LINE_EMPTY)
+			return SIZE_MAX;
 	}
 }
 
-/* List_Append. */
+/* List_Append: into the set of open lines and at the tail of the list. */
 static int line_append(surf_mclain *m, uint64_t k)
 {
 	size_t s = line_home(m, k);
 
-	if (m->n_lines >= m->lines_cap)
+	if (m->q_tail >= m->q_cap || m->n_open >= m->open_cap)
 		return ERR_INTERNAL;
-	while (m->table[s] != SURF_NONE)
+	while (m->table[s] != LINE_EMPTY)
 		s = (s + 1) & m->tmask;
-	m->table[s] = (uint32_t)m->n_lines;
-	m->lines[m->n_lines++] = k;
+	m->table[s] = k;
+	m->n_open++;
+	m->queue[m->q_tail++] = k;
+	m->last_append = k;
 	return 0;
 }
 
-/* List_Delete of the line in table slot s. */
+/*
+ * List_Delete of the line in table slot s. Its entry in the list's queue
+ * stays and is skipped when popped (it is no longer open).
+ */
 static void line_delete(surf_mclain *m, size_t s)
 {
-	uint32_t p = m->table[s];
-	uint32_t last = (uint32_t)(m->n_lines - 1);
-	size_t i, j;
+	size_t i = s, j;
 
-	if (p != last) {
-		size_t s2 = line_find(m, m->lines[last]);
-
-		m->table[s2] = p;
-		m->lines[p] = m->lines[last];
-	}
-	m->n_lines--;
-
+	m->n_open--;
 	/* Backward-shift deletion keeps the probe sequences unbroken. */
-	i = s;
 	for (;;) {
-		m->table[i] = SURF_NONE;
+		m->table[i] = LINE_EMPTY;
 		j = i;
 		for (;;) {
 			size_t h;
 
 			j = (j + 1) & m->tmask;
-			if (m->table[j] == SURF_NONE)
+			if (m->table[j] == LINE_EMPTY)
 				return;
-			h = line_home(m, m->lines[m->table[j]]);
+			h = line_home(m, m->table[j]);
 			if (i <= j ? (i < h && h <= j) : (i < h || h <= j))
 				continue;
 			m->table[i] = m->table[j];
@@ -169,6 +170,18 @@ static void line_delete(surf_mclain *m, size_t s)
 			break;
 		}
 	}
+}
+
+/* List_Pop: the first listed line that is still open, or LINE_EMPTY. */
+static uint64_t line_pop(surf_mclain *m)
+{
+	while (m->q_head < m->q_tail) {
+		uint64_t k = m->queue[m->q_head++];
+
+		if (line_find(m, k) != SIZE_MAX)
+			return k;
+	}
+	return LINE_EMPTY;
 }
 
 /*
@@ -282,6 +295,16 @@ static void grid_build(surf_mclain *m, const surf_point *pts, size_t n)
 	m->cstart[0] = 0;
 }
 
+static inline double dmin(double a, double b)
+{
+	return b < a ? b : a;
+}
+
+static inline double dmax(double a, double b)
+{
+	return b > a ? b : a;
+}
+
 static void box_clip(box *b, int gx, int gy)
 {
 	if (b->i0 < 0)
@@ -313,12 +336,12 @@ static box halfplane_box(const surf_mclain *m, const double *pu,
 
 #define INCLUDE(px, py)                                                       \
 	do {                                                                  \
-		double qx_ = fmin(fmax((px), m->x0), m->x1);                  \
-		double qy_ = fmin(fmax((py), m->y0), m->y1);                  \
-		bx0 = fmin(bx0, qx_);                                         \
-		bx1 = fmax(bx1, qx_);                                         \
-		by0 = fmin(by0, qy_);                                         \
-		by1 = fmax(by1, qy_);                                         \
+		double qx_ = dmin(dmax((px), m->x0), m->x1);                  \
+		double qy_ = dmin(dmax((py), m->y0), m->y1);                  \
+		bx0 = dmin(bx0, qx_);                                         \
+		bx1 = dmax(bx1, qx_);                                         \
+		by0 = dmin(by0, qy_);                                         \
+		by1 = dmax(by1, qy_);                                         \
 	} while (0)
 
 	for (int c = 0; c < 4; c++) {
@@ -414,9 +437,34 @@ typedef struct search {
 	int changed;
 } search;
 
-static void scan_cell(surf_mclain *m, search *s, size_t c)
+#ifdef MCLAIN_STATS
+#include <stdio.h>
+static size_t st_cells, st_pts, st_rings, st_edges, st_front;
+#define STAT(x) (x)
+#else
+#define STAT(x) ((void)0)
+#endif
+
+static void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
+	size_t c = (size_t)cj * m->gx + ci;
 	uint32_t end = m->cstart[c + 1];
+
+	if (m->cstart[c] == end)
+		return;
+	/* Skip a cell wholly right of the line: test its corner furthest to
+	 * the left, on the cell widened by 1 % (covers all rounding). */
+	if (m->ix > 0.0 && m->iy > 0.0) {
+		double dx = s->pv[0] - s->pu[0], dy = s->pv[1] - s->pu[1];
+		double cw = 1.0 / m->ix, ch = 1.0 / m->iy;
+		double x = m->x0 + (dy < 0.0 ? ci + 1.01 : ci - 0.01) * cw;
+		double y = m->y0 + (dx > 0.0 ? cj + 1.01 : cj - 0.01) * ch;
+
+		if (dx * (y - s->pu[1]) - dy * (x - s->pu[0]) < 0.0)
+			return;
+	}
+	STAT(st_cells++);
+	STAT(st_pts += end - m->cstart[c]);
 
 	for (uint32_t q = m->cstart[c]; q < end; q++) {
 		const double *pq = m->xy + 2 * (size_t)q;
@@ -424,7 +472,7 @@ static void scan_cell(surf_mclain *m, search *s, size_t c)
 
 		if (q == s->u || q == s->v)
 			continue;
-		o = surf_orient2d(s->pu, s->pv, pq);
+		o = surf_orient2d_fast(s->pu, s->pv, pq);
 		if (!(o > 0.0))
 			continue;
 		if (s->best != SURF_NONE) {
@@ -458,7 +506,7 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 {
 	search s;
 	box lim;
-	int ci, cj, gx = m->gx;
+	int ci, cj;
 
 	s.u = u;
 	s.v = v;
@@ -467,40 +515,54 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	s.best = SURF_NONE;
 	s.best_orient = 0.0;
 	s.n_ties = 0;
-	lim = halfplane_box(m, s.pu, s.pv);
-	if (lim.i0 > lim.i1 || lim.j0 > lim.j1)
-		return 0;
-	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]));
-	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]));
+	lim.i0 = lim.j0 = 0;
+	lim.i1 = m->gx - 1;
+	lim.j1 = m->gy - 1;
+	/* centre the rings near where the circle's centre is expected */
+	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]) -
+			       0.4 * (s.pv[1] - s.pu[1]));
+	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) +
+			       0.4 * (s.pv[0] - s.pu[0]));
 
+	STAT(st_edges++);
 	for (int R = 0;; R++) {
 		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
 		int a, b;
 
 		s.changed = 0;
+		STAT(st_rings++);
 		/* bottom and top rows of the ring */
 		a = ilo > lim.i0 ? ilo : lim.i0;
 		b = ihi < lim.i1 ? ihi : lim.i1;
 		if (in_range(jlo, lim.j0, lim.j1))
 			for (int i = a; i <= b; i++)
-				scan_cell(m, &s, (size_t)jlo * gx + i);
+				scan_cell(m, &s, i, jlo);
 		if (R > 0 && in_range(jhi, lim.j0, lim.j1))
 			for (int i = a; i <= b; i++)
-				scan_cell(m, &s, (size_t)jhi * gx + i);
+				scan_cell(m, &s, i, jhi);
 		/* left and right columns, without the corners */
 		a = jlo + 1 > lim.j0 ? jlo + 1 : lim.j0;
 		b = jhi - 1 < lim.j1 ? jhi - 1 : lim.j1;
 		if (R > 0 && in_range(ilo, lim.i0, lim.i1))
 			for (int j = a; j <= b; j++)
-				scan_cell(m, &s, (size_t)j * gx + ilo);
+				scan_cell(m, &s, ilo, j);
 		if (R > 0 && in_range(ihi, lim.i0, lim.i1))
 			for (int j = a; j <= b; j++)
-				scan_cell(m, &s, (size_t)j * gx + ihi);
+				scan_cell(m, &s, ihi, j);
 
 		if (s.changed)
 			circle_narrow(m, s.pu, s.pv,
 				      m->xy + 2 * (size_t)s.best,
 				      s.best_orient, &lim);
+		/* Nothing near: bound the search by the half-plane (a hull
+		 * line searches only the sliver of grid left of it). */
+		if (R == 1 && s.best == SURF_NONE) {
+			box h = halfplane_box(m, s.pu, s.pv);
+
+			if (h.i0 > h.i1 || h.j0 > h.j1)
+				break;
+			lim = h;
+		}
 		if (ilo <= lim.i0 && ihi >= lim.i1 && jlo <= lim.j0 &&
 		    jhi >= lim.j1)
 			break;
@@ -596,6 +658,7 @@ static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c)
 static int triangulate(surf_mclain *m, size_t n)
 {
 	uint32_t p1 = 0, p2 = SURF_NONE;
+	uint64_t next;
 	double cx = 0.5 * (m->x0 + m->x1), cy = 0.5 * (m->y0 + m->y1);
 	double best = INFINITY;
 	int ret;
@@ -624,28 +687,42 @@ static int triangulate(surf_mclain *m, size_t n)
 	ret = line_append(m, line_key(p2, p1));
 	if (!ret)
 		ret = line_append(m, line_key(p1, p2));
+	next = line_key(p1, p2);
 
-	while (!ret && m->n_lines > 0) {
-		/* List_Pop: the line stays listed until a triangle closes it. */
-		uint64_t k = m->lines[m->n_lines - 1];
-		uint32_t u = (uint32_t)(k >> 32), v = (uint32_t)k;
-		size_t nt = find_points(m, u, v);
-		uint32_t prev;
+	while (!ret) {
+		uint32_t u, v, prev;
+		size_t nt;
 
+		/* temp_line: the line the last triangle left open, else List_Pop */
+		if (next == LINE_EMPTY || line_find(m, next) == SIZE_MAX)
+			next = line_pop(m);
+		if (next == LINE_EMPTY)
+			break;
+		u = (uint32_t)(next >> 32);
+		v = (uint32_t)next;
+		nt = find_points(m, u, v);
+		STAT(st_front = m->n_open > st_front ? m->n_open : st_front);
 		if (nt == 0) {
 			/* No point: u->v is a Boundary line. */
-			line_delete(m, line_find(m, k));
+			line_delete(m, line_find(m, next));
 			m->bound_lines++;
+			next = LINE_EMPTY;
 			continue;
 		}
 		if (nt > 1)
 			fan_sort(m, m->xy + 2 * (size_t)u, m->ties, nt);
+		m->last_append = LINE_EMPTY;
 		prev = v;
 		for (size_t i = 0; i < nt && !ret; i++) {
 			ret = emit_triangle(m, u, prev, m->ties[i]);
 			prev = m->ties[i];
 		}
+		next = m->last_append;
 	}
+#ifdef MCLAIN_STATS
+	fprintf(stderr, "edges %zu rings %zu cells %zu pts %zu front %zu\n",
+		st_edges, st_rings, st_cells, st_pts, st_front);
+#endif
 	return ret;
 }
 
@@ -669,7 +746,7 @@ void surf_mclain_free(surf_mclain *m)
 	free(m->status);
 	free(m->ties);
 	free(m->cstart);
-	free(m->lines);
+	free(m->queue);
 	free(m->table);
 	free(m);
 }
@@ -689,8 +766,10 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	if (!m)
 		return -ENOMEM;
 	m->max_pts = max_pts;
-	m->lines_cap = 3 * n + 8;
-	m->tmask = surf_pow2(2 * m->lines_cap) - 1;
+	/* open lines <= edges < 3 n; appends <= 2 per triangle + 2 */
+	m->open_cap = 3 * n + 8;
+	m->tmask = surf_pow2(4 * n + 16) - 1;
+	m->q_cap = 4 * n + 16;
 	m->flag = malloc(n * sizeof(*m->flag));
 	m->dup_of = malloc(n * sizeof(*m->dup_of));
 	m->cellof = malloc(n * sizeof(*m->cellof));
@@ -700,16 +779,16 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->status = malloc(n * sizeof(*m->status));
 	m->ties = malloc(n * sizeof(*m->ties));
 	m->cstart = malloc((n + 2) * sizeof(*m->cstart));
-	m->lines = malloc(m->lines_cap * sizeof(*m->lines));
+	m->queue = malloc(m->q_cap * sizeof(*m->queue));
 	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
-	    !m->xy || !m->status || !m->ties || !m->cstart || !m->lines ||
+	    !m->xy || !m->status || !m->ties || !m->cstart || !m->queue ||
 	    !m->table) {
 		surf_mclain_free(m);
 		return -ENOMEM;
 	}
 	for (size_t i = 0; i <= m->tmask; i++)
-		m->table[i] = SURF_NONE;
+		m->table[i] = LINE_EMPTY;
 	*out = m;
 	return 0;
 }
@@ -717,13 +796,14 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 /* Empties the line list (after a run that stopped early). */
 static void lines_clear(surf_mclain *m)
 {
-	for (size_t i = 0; i < m->n_lines; i++) {
-		size_t s = line_find(m, m->lines[i]);
+	for (size_t i = 0; i < m->q_tail; i++) {
+		size_t s = line_find(m, m->queue[i]);
 
 		if (s != SIZE_MAX)
-			m->table[s] = SURF_NONE;
+			line_delete(m, s);
 	}
-	m->n_lines = 0;
+	m->q_head = m->q_tail = 0;
+	m->n_open = 0;
 }
 
 /* Nonzero when every used point lies on one line. */
@@ -747,7 +827,7 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 {
 	static const surf_mclain_opts no_opts;
 	surf_mclain_report rep;
-	size_t n = 0, n_dups;
+	size_t n = 0, n_dups, dsize;
 	int ret;
 
 	if (!m || !n_tris || (n_pts && !pts) || (cap && !tris))
@@ -773,10 +853,13 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 		    (!isfinite(pts[i].x) || !isfinite(pts[i].y)))
 			return SURF_E_NONFINITE;
 
-	n_dups = surf_dedup(pts, n_pts, m->flag, m->table, m->tmask,
-			    m->dup_of);
-	for (size_t i = 0; i <= m->tmask; i++)
-		m->table[i] = SURF_NONE;
+	/* the (empty) line table doubles as the dedup table: 2 (tmask + 1)
+	 * uint32 slots >= 2 n */
+	dsize = surf_pow2(2 * (n_pts ? n_pts : 1));
+	n_dups = surf_dedup(pts, n_pts, m->flag, (uint32_t *)m->table,
+			    dsize - 1, m->dup_of);
+	for (size_t i = 0; i < (dsize + 1) / 2; i++)
+		m->table[i] = LINE_EMPTY;
 	if (n_dups) {
 		for (size_t i = 0; i < n_pts; i++) {
 			if (m->dup_of[i] == SURF_NONE)
@@ -812,7 +895,8 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 	m->bound = surf_mclain_bound(n);
 	m->n_tris = 0;
 	m->bound_lines = 0;
-	m->n_lines = 0;
+	m->q_head = m->q_tail = 0;
+	m->n_open = 0;
 
 	ret = triangulate(m, n);
 	if (ret) {
