@@ -416,14 +416,14 @@ static const float white[4] = { 0.92f, 0.92f, 0.92f, 1 };
 static const float grey[4] = { 0.65f, 0.67f, 0.70f, 1 };
 
 /* Tick labels: the value, with one decimal when the range is small. */
-static void fmt_mm(char *buf, size_t len, double v, double range)
+static void fmt_mm(char *buf, size_t len, double v, double range, int sign)
 {
 	if (fabs(v) < 1e-9)
 		v = 0;
 	if (range < 10)
-		snprintf(buf, len, "%.1f", v);
+		snprintf(buf, len, sign && v > 0 ? "+%.1f" : "%.1f", v);
 	else
-		snprintf(buf, len, "%.0f", v);
+		snprintf(buf, len, sign && v > 0 ? "+%.0f" : "%.0f", v);
 }
 
 static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
@@ -455,9 +455,10 @@ static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 		/* Depth is labelled as mm behind the nearest point. */
 		if (v->color == VW_COLOR_DEPTH)
 			val = near - val;
-		fmt_mm(buf, sizeof(buf), val, hi - lo);
-		ovl_quad(g, x1, y - 1, x1 + 6, y + 1, white);
-		ovl_text(g, x1 + 9, y - 7, 2, buf, white);
+		fmt_mm(buf, sizeof(buf), val, hi - lo,
+		       v->color == VW_COLOR_ASYMMETRY);
+		ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
+		ovl_text(g, x1 + 8, y - 7, 2, buf, white);
 	}
 	ovl_text(g, x0 - 6, y0 - 40, 2,
 		 v->color == VW_COLOR_DEPTH ? "DEPTH" : "ASYM.", white);

@@ -29,3 +29,18 @@ foreach(c ${viewer_window_cases})
   set_tests_properties(viewer.${c} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 LABELS nosan
     RUN_SERIAL TRUE)
 endforeach()
+
+# The commands (`station view`, `station edit-boundary`) on fixture models.
+add_executable(viewer_fixture make_fixture.c synth.c)
+target_link_libraries(viewer_fixture PRIVATE surface m)
+set(viewer_cmd_cases view_bad_input view_no_display edit_script edit_refused edit_bad_input)
+set(viewer_cmd_egl_cases view_snapshot edit_snapshot)
+foreach(c ${viewer_cmd_cases} ${viewer_cmd_egl_cases})
+  add_test(NAME viewer.cmd.${c}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmd_test.sh ${c} $<TARGET_FILE:station>
+            $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/cmd)
+  set_tests_properties(viewer.cmd.${c} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+endforeach()
+foreach(c ${viewer_cmd_egl_cases})
+  set_tests_properties(viewer.cmd.${c} PROPERTIES LABELS nosan)
+endforeach()
