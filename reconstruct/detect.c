@@ -83,46 +83,42 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
 	}
 }
 
-/* One row of dots - ambient into out[0..w-1]. */
-static void row_diff(const cvw_image *d, const cvw_image *a, int y, int w,
-		     float *out)
+/* Threshold mask of row y: dots - ambient above the interpolated threshold. */
+static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
+		     const float *A, const float *B, float f, uint8_t *m)
 {
+	const float g = 1 - f;
 	int x;
 
 	if (d->depth == 8) {
 		const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
+		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)y * a->stride : NULL;
 
-		if (a) {
-			const uint8_t *pa = (const uint8_t *)a->data +
-					    (size_t)y * a->stride;
-
+		if (pa)
 			for (x = 0; x < w; x++)
-				out[x] = (float)((int)pd[x] - (int)pa[x]);
-		} else {
+				m[x] = (float)((int)pd[x] - (int)pa[x]) > g * A[x] + f * B[x];
+		else
 			for (x = 0; x < w; x++)
-				out[x] = (float)pd[x];
-		}
+				m[x] = (float)pd[x] > g * A[x] + f * B[x];
 	} else {
 		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
 							(size_t)y * d->stride);
+		const uint16_t *pa = a ? (const uint16_t *)((const uint8_t *)a->data +
+							    (size_t)y * a->stride) : NULL;
 
-		if (a) {
-			const uint16_t *pa = (const uint16_t *)((const uint8_t *)a->data +
-								(size_t)y * a->stride);
-
+		if (pa)
 			for (x = 0; x < w; x++)
-				out[x] = (float)((int)pd[x] - (int)pa[x]);
-		} else {
+				m[x] = (float)((int)pd[x] - (int)pa[x]) > g * A[x] + f * B[x];
+		else
 			for (x = 0; x < w; x++)
-				out[x] = (float)pd[x];
-		}
+				m[x] = (float)pd[x] > g * A[x] + f * B[x];
 	}
 }
 
 /* Background and noise of every tile, then the interpolated rows. */
 static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 {
-	const int T = s->tile, step = T >= 64 ? 4 : 2;
+	const int T = s->tile, step = T >= 64 ? T / 12 : 2;
 	int tx, ty, x, y;
 
 	for (ty = 0; ty < s->nty; ty++) {
@@ -251,9 +247,7 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 		ylerp(s, y, &ta, &tb, &f);
 		A = s->thr_rows + (size_t)ta * w;
 		B = s->thr_rows + (size_t)tb * w;
-		row_diff(d, a, y, w, s->rowdiff);
-		for (x = 0; x < w; x++)
-			s->mask[x] = s->rowdiff[x] > A[x] + f * (B[x] - A[x]);
+		row_mask(d, a, y, w, A, B, f, s->mask);
 		memset(s->mask + w, 0, 16);
 		x = 0;
 		while (x < w) {
@@ -371,30 +365,60 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 	return n;
 }
 
+/* Background-subtracted window of radius R around (cx, cy) into s->win. */
+static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
+			int cx, int cy, int R, double b)
+{
+	const int W = 2 * R + 1;
+	int x, y;
+
+	for (y = 0; y < W; y++) {
+		int yy = cy - R + y;
+		float *row = s->win + (size_t)y * W;
+
+		if (yy < 0 || yy >= s->h) {
+			for (x = 0; x < W; x++)
+				row[x] = 0;
+			continue;
+		}
+		for (x = 0; x < W; x++) {
+			int xx = cx - R + x;
+
+			row[x] = xx < 0 || xx >= s->w ? 0 :
+				 (float)(px_diff(d, a, xx, yy) - b);
+		}
+	}
+}
+
 /*
- * Sub-pixel centroid by the adaptive Gaussian-weighted centroid. Returns 0
- * and fills the dot, or -1 if it does not converge to a positive blob.
+ * Sub-pixel centroid by the adaptive Gaussian-weighted centroid (weights
+ * separable, on a cached background-subtracted window). With fixed_sw > 0
+ * the weight's width stays fixed_sw. Returns 0 and fills the dot, or -1 if
+ * it does not converge to a positive blob.
  */
 static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		  double u0, double v0, double sig0, double fixed_sw,
-		  rec_dot *dot)
+		  float *bg_io, rec_dot *dot)
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
-	double S0 = 0;
-	double b;
-	int it;
+	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX];
+	int it, R, W, cx = (int)lround(u0), cy = (int)lround(v0);
 
-	/* local background: median of a ring outside the dot */
-	{
-		double rin = 3.5 * sig0 + 1.0, rout = rin + 1.5;
-		int R = (int)ceil(rout), x, y;
-		int cx = (int)lround(u0), cy = (int)lround(v0);
+	if (sig0 > 6)
+		sig0 = 6;
+	/* local background: median of a ring outside the dot (once per dot) */
+	if (!isnan(*bg_io)) {
+		b = *bg_io;
+	} else {
+		double rin = 3.5 * (fixed_sw > 0 ? fmax(fixed_sw, sig0) : sig0) + 1.0;
+		double rout = rin + 1.5;
+		int Rr = (int)ceil(rout), x, y;
 		size_t n = 0;
 
-		for (y = cy - R; y <= cy + R; y++) {
+		for (y = cy - Rr; y <= cy + Rr; y++) {
 			if (y < 0 || y >= s->h)
 				continue;
-			for (x = cx - R; x <= cx + R; x++) {
+			for (x = cx - Rr; x <= cx + Rr; x++) {
 				double r2 = (double)(x - cx) * (x - cx) +
 					    (double)(y - cy) * (y - cy);
 
@@ -405,68 +429,100 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 			}
 		}
 		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
+		*bg_io = (float)b;
 	}
+	R = (int)ceil(3.0 * fmax(sw, sig0)) + 2;
+	if (R > REC_WIN_R)
+		R = REC_WIN_R;
+	W = 2 * R + 1;
+	window_load(s, d, a, cx, cy, R, b);
 
-	for (it = 0; it < 12; it++) {
-		double S1x = 0, S1y = 0, S2 = 0, Sxx = 0, Syy = 0, Sxy = 0;
+	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
+		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
 		double inv = 1.0 / (2 * sw * sw), M, du, dv;
-		int R = (int)ceil(3.0 * sw), x, y;
-		int cx = (int)lround(u), cy = (int)lround(v);
+		int x, y;
 
+		for (x = 0; x < W; x++) {
+			double dx = cx - R + x - u;
+
+			wx[x] = exp(-dx * dx * inv);
+		}
+		for (y = 0; y < W; y++) {
+			double dy = cy - R + y - v;
+
+			wy[y] = exp(-dy * dy * inv);
+		}
 		S0 = 0;
-		for (y = cy - R; y <= cy + R; y++) {
-			double dy = y - v;
+		for (y = 0; y < W; y++) {
+			const float *row = s->win + (size_t)y * W;
+			double dy = cy - R + y - v, r0 = 0, r1 = 0, r2 = 0;
 
-			if (y < 0 || y >= s->h)
+			if (wy[y] < 1e-6)
 				continue;
-			for (x = cx - R; x <= cx + R; x++) {
-				double dx = x - u, wgt, I;
+			for (x = 0; x < W; x++) {
+				double dx = cx - R + x - u, t = row[x] * wx[x];
 
-				if (x < 0 || x >= s->w)
-					continue;
-				wgt = exp(-(dx * dx + dy * dy) * inv);
-				I = (px_diff(d, a, x, y) - b) * wgt;
-				S0 += I;
-				S1x += I * dx;
-				S1y += I * dy;
-				Sxx += I * dx * dx;
-				Syy += I * dy * dy;
-				Sxy += I * dx * dy;
+				r0 += t;
+				r1 += t * dx;
+				r2 += t * dx * dx;
 			}
+			S0 += wy[y] * r0;
+			S1x += wy[y] * r1;
+			Sxx += wy[y] * r2;
+			S1y += wy[y] * r0 * dy;
+			Syy += wy[y] * r0 * dy * dy;
 		}
 		if (S0 <= 0)
 			return -1;
-		(void)Sxy;
 		/* second moment of the product Gaussian -> the dot's width */
 		M = (Sxx + Syy) / (2 * S0) -
 		    (S1x * S1x + S1y * S1y) / (2 * S0 * S0);
-		if (M > 0 && M < 0.95 * sw * sw)
+		if (M > 0 && M < 0.9 * sw * sw)
 			sd = sqrt(M * sw * sw / (sw * sw - M));
-		else if (M >= 0.95 * sw * sw)
-			sd = 2 * sw;
+		else if (M >= 0.9 * sw * sw)
+			sd = 1.5 * sw;
 		if (sd < 0.5)
 			sd = 0.5;
-		if (sd > 8)
-			sd = 8;
+		if (sd > 6)
+			sd = 6;
 		du = S1x / S0 * (sw * sw + sd * sd) / (sw * sw);
 		dv = S1y / S0 * (sw * sw + sd * sd) / (sw * sw);
-		S2 = S0 * (sw * sw + sd * sd) / (sw * sw);
+		if (du > 1)
+			du = 1;
+		if (du < -1)
+			du = -1;
+		if (dv > 1)
+			dv = 1;
+		if (dv < -1)
+			dv = -1;
 		u += du;
 		v += dv;
-		(void)S2;
 		if (fabs(u - u0) > 3 + 2 * sig0 || fabs(v - v0) > 3 + 2 * sig0)
 			return -1;
-		if (fabs(du) < 1e-4 && fabs(dv) < 1e-4 &&
-		    (fixed_sw > 0 || fabs(sd - sw) < 0.01))
+		/* keep the window centred on the dot */
+		if (fabs(u - cx) > 1.5 || fabs(v - cy) > 1.5) {
+			cx = (int)lround(u);
+			cy = (int)lround(v);
+			window_load(s, d, a, cx, cy, R, b);
+		}
+		if (fixed_sw > 0 ? fabs(du) < 2e-4 && fabs(dv) < 2e-4 :
+				   fabs(du) < 0.01 && fabs(dv) < 0.01 &&
+					   fabs(sd - sw) < 0.02)
 			break;
-		if (fixed_sw <= 0)
+		if (fixed_sw <= 0) {
 			sw = sd;
+			if (3.0 * sw + 2 > R) {
+				R = (int)ceil(3.0 * sw) + 2;
+				if (R > REC_WIN_R)
+					R = REC_WIN_R;
+				W = 2 * R + 1;
+				window_load(s, d, a, cx, cy, R, b);
+			}
+		}
 	}
 	dot->u = u;
 	dot->v = v;
 	dot->sigma = sd;
-	/* total flux of a Gaussian from its weighted sum */
-	dot->flux = S0 * (sw * sw + sd * sd) / (sw * sw);
 	return 0;
 }
 
@@ -672,13 +728,11 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		dot->v = v;
 		dot->area = c->area;
 		dot->peak = c->peak;
+		dot->flux = c->sum;
 		dot->sigma = sig0;
 		dot->row = dot->col = dot->point = -1;
 		dot->status = REC_DOT_UNLABELLED;
-		if (refine(s, d, a, u, v, sig0, 0, dot)) {
-			s->sum.n_rej_faint++;
-			continue;
-		}
+		s->dot_bg[s->n_dots] = NAN;
 		s->n_dots++;
 	}
 	if (!s->n_dots) {
@@ -686,28 +740,45 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		return 0;
 	}
 	n = s->n_dots;
-	for (i = 0; i < n; i++)
-		s->tmp[i] = (float)s->dots[i].sigma;
-	s->sum.dot_sigma = rec_select(s->tmp, n, n / 2);
+	/* the frame's dot width: adaptive centroids on a sample of the dots */
+	{
+		size_t n_s = n < 101 ? n : 101, k, m = 0;
+
+		for (k = 0; k < n_s; k++) {
+			rec_dot t = s->dots[k * n / n_s];
+			float bg = NAN;
+
+			if (!refine(s, d, a, t.u, t.v, t.sigma, 0, &bg, &t))
+				s->tmp[m++] = (float)t.sigma;
+		}
+		s->sum.dot_sigma = m ? rec_select(s->tmp, m, m / 2) : 1.0;
+	}
 	/*
-	 * Final centroids with the frame's typical width as the weight (less
-	 * noisy than each dot's own estimate; any symmetric weight is
-	 * unbiased for a symmetric dot). The marker keeps its own width.
+	 * Centroids with the frame's typical width as the weight (any
+	 * symmetric weight is unbiased for a symmetric dot, and a common
+	 * width is less noisy than each dot's own estimate); blobs much wider
+	 * than the rest (the marker) get their own adaptive width.
 	 */
 	{
 		size_t k = 0;
 
 		for (i = 0; i < n; i++) {
 			rec_dot keep = s->dots[i];
-			double sw = keep.sigma > 1.5 * s->sum.dot_sigma ?
-					    keep.sigma : s->sum.dot_sigma;
+			double sw = keep.sigma > 1.6 * s->sum.dot_sigma ? 0 :
+									  s->sum.dot_sigma;
+			float bg = s->dot_bg[i];
 
-			if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw,
+			if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw, &bg,
 				   &s->dots[i])) {
 				s->sum.n_rej_faint++;
 				continue;
 			}
-			s->dots[i].sigma = keep.sigma;
+			/* far wider than the rest: merged or smeared blobs */
+			if (s->dots[i].sigma > s->o.max_sigma_ratio * s->sum.dot_sigma) {
+				s->sum.n_rej_shape++;
+				continue;
+			}
+			s->dot_bg[k] = bg;
 			s->dots[k++] = s->dots[i];
 		}
 		s->n_dots = n = k;

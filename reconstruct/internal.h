@@ -30,6 +30,8 @@ struct rec_cand {
 };
 
 #define REC_MAX_CAND 6
+#define REC_WIN_R 24   /* largest centroid window radius, px */
+#define REC_WIN_MAX (2 * REC_WIN_R + 1)
 
 struct rec_session {
 	const calib_station *st;
@@ -43,8 +45,6 @@ struct rec_session {
 	float *samp;          /* samples of one tile */
 	float *thr_rows;      /* nty x w: threshold interpolated along x */
 	float *bg_rows;       /* nty x w: background interpolated along x */
-	float *rowthr;        /* w: threshold of the current row */
-	float *rowdiff;       /* w: difference of the current row */
 	uint8_t *mask;        /* w + 16 */
 	uint16_t *zero_row;   /* w: the ambient when there is none */
 
@@ -56,6 +56,8 @@ struct rec_session {
 	float *ring;          /* scratch for ring medians */
 	size_t ring_cap;
 	float *tmp;           /* dot_cap floats, medians over dots */
+	float *win;           /* REC_WIN_MAX^2: a dot's window */
+	float *dot_bg;        /* dot_cap: each dot's ring background */
 
 	/* dots */
 	rec_dot *dots;

@@ -78,6 +78,7 @@ typedef struct rec_opts {
 	double min_noise;        /* floor of the noise estimate, sensor units */
 	int min_area, max_area;  /* thresholded pixels of a dot */
 	double max_elongation;   /* ratio of the axes of a dot's second moments */
+	double max_sigma_ratio;  /* a dot's width / the frame's median width, maximum */
 	double marker_ratio;     /* marker flux / its neighbours' median flux, minimum */
 	/* labelling and triangulation */
 	double depth_min, depth_max; /* working range, camera depth, mm */
@@ -94,7 +95,7 @@ typedef struct rec_dot {
 	double u, v;       /* centroid, px (distorted image) */
 	double area;       /* thresholded pixels */
 	double peak;       /* background-subtracted peak, sensor units */
-	double flux;       /* background-subtracted sum in the window */
+	double flux;       /* background-subtracted sum over its thresholded pixels */
 	double sigma;      /* Gaussian width from the second moments, px */
 	int32_t row, col;  /* projector label, -1 if none */
 	int32_t point;     /* index into the points, -1 if none */

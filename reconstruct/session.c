@@ -43,6 +43,7 @@ void rec_opts_default(rec_opts *o)
 	o->min_area = 3;
 	o->max_area = 2500;
 	o->max_elongation = 2.0;
+	o->max_sigma_ratio = 2.5;
 	o->marker_ratio = 1.8;
 	o->depth_min = 800;
 	o->depth_max = 2500;
@@ -79,7 +80,7 @@ static int opts_check(const rec_opts *o, char *err, size_t err_len)
 {
 	if (o->tile < 16 || o->tile > 256 || o->thresh_sigma <= 0 ||
 	    o->peak_sigma <= 0 || o->min_area < 1 || o->max_area < o->min_area ||
-	    o->max_elongation < 1 || o->marker_ratio <= 1 ||
+	    o->max_elongation < 1 || o->max_sigma_ratio < 1 || o->marker_ratio <= 1 ||
 	    o->depth_min <= 0 || o->depth_max <= o->depth_min ||
 	    o->max_miss_mm <= 0 || o->max_step_mm <= 0 || o->search_px < 0) {
 		snprintf(err, err_len, "reconstruction options out of range");
@@ -144,8 +145,6 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->samp, (size_t)s->tile * s->tile + (size_t)s->ntx * s->nty);
 	ALLOC(s->thr_rows, (size_t)s->nty * width);
 	ALLOC(s->bg_rows, (size_t)s->nty * width);
-	ALLOC(s->rowthr, (size_t)width);
-	ALLOC(s->rowdiff, (size_t)width);
 	ALLOC(s->mask, (size_t)width + 16);
 	ALLOC(s->zero_row, (size_t)width);
 	s->run_cap = (size_t)width * height / 32;
@@ -157,6 +156,8 @@ int rec_session_new(const calib_station *st, int width, int height,
 	s->ring_cap = 4096;
 	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
+	ALLOC(s->dot_bg, dot_cap);
+	ALLOC(s->win, (size_t)REC_WIN_MAX * REC_WIN_MAX);
 	ALLOC(s->dots, dot_cap);
 	s->gcell = 16;
 	s->gw = (width + s->gcell - 1) / s->gcell;
@@ -198,14 +199,14 @@ void rec_session_free(rec_session *s)
 	free(s->samp);
 	free(s->thr_rows);
 	free(s->bg_rows);
-	free(s->rowthr);
-	free(s->rowdiff);
 	free(s->mask);
 	free(s->zero_row);
 	free(s->runs);
 	free(s->comps);
 	free(s->ring);
 	free(s->tmp);
+	free(s->dot_bg);
+	free(s->win);
 	free(s->dots);
 	free(s->ghead);
 	free(s->gnext);

@@ -306,9 +306,18 @@ static int scene(int depth)
 			wall++;
 			continue;
 		}
-		for (k = 0; k < 3; k++)
-			se += (res.points[3 * i + k] - t->xs[k]) *
-			      (res.points[3 * i + k] - t->xs[k]);
+		{
+			double e2 = 0;
+
+			for (k = 0; k < 3; k++)
+				e2 += (res.points[3 * i + k] - t->xs[k]) *
+				      (res.points[3 * i + k] - t->xs[k]);
+			if (e2 > 1.0)
+				fprintf(stderr, "large 3-D error %.2f mm: dot at (%.2f, %.2f) (%d, %d), centroid error %.3f px, area %.0f, sigma %.2f\n",
+					sqrt(e2), d->u, d->v, t->row, t->col,
+					hypot(d->u - t->u, d->v - t->v), d->area, d->sigma);
+			se += e2;
+		}
 		n3++;
 	}
 	printf("scene %d-bit: %zu dots (%zu on the back), %zu points, %zu mislabels, %zu wall points, 3-D RMS %.3f mm, miss RMS %.3f mm\n",
