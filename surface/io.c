@@ -119,11 +119,11 @@ static int io_double(io_reader *r, const char *what, size_t want, size_t have,
 		return io_fail(r, SURF_E_PARSE, "%s: '%.*s' is not a number",
 			       what, (int)k, t);
 	}
+	if (errno == ERANGE && fabs(v) > 1.0)
+		return io_fail(r, SURF_E_PARSE, "%s: number out of range", what);
 	if (isnan(v) || isinf(v))
 		return io_fail(r, SURF_E_NONFINITE, "%s: not a finite number",
 			       what);
-	if (errno == ERANGE && fabs(v) > 1.0)
-		return io_fail(r, SURF_E_PARSE, "%s: number out of range", what);
 	r->pos = end;
 	*out = v;
 	return 0;

@@ -1,0 +1,12 @@
+# surface.io.*, surface.export.*, surface.quality.*
+add_executable(test_surface_io test_io.c)
+target_link_libraries(test_surface_io PRIVATE surface m)
+foreach(case points_bad indices_bad tris_bad labels_bad roundtrip)
+  add_test(NAME surface.io.${case} COMMAND test_surface_io ${case})
+endforeach()
+foreach(case ply_binary ply_ascii obj stl)
+  add_test(NAME surface.export.${case} COMMAND test_surface_io ${case})
+endforeach()
+foreach(case square_lattice equilateral tilted_plane)
+  add_test(NAME surface.quality.${case} COMMAND test_surface_io ${case})
+endforeach()
