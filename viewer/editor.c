@@ -145,11 +145,11 @@ int vw_editor_new(const surf_point *pts, size_t n_pts, const uint32_t *bound,
 		}
 	for (k = 0; k < 3; k++)
 		ed->centre[k] = 0.5 * (lo[k] + hi[k]);
-	ed->radius = 0.5 * sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) +
-				(hi[1] - lo[1]) * (hi[1] - lo[1]) +
-				(hi[2] - lo[2]) * (hi[2] - lo[2]));
-	if (!(ed->radius > 0))
-		ed->radius = 1.0;
+	for (k = 0; k < 2; k++) {
+		ed->half[k] = 0.5 * (hi[k] - lo[k]);
+		if (!(ed->half[k] > 0))
+			ed->half[k] = 1.0;
+	}
 	ed->mode = VW_ED_DELETE_LINE;
 	ed->pending = UINT32_MAX;
 	ed->step = 2;
@@ -494,7 +494,8 @@ int vw_editor_pick(vw_editor *ed, uint32_t idx)
 	}
 }
 
-/* Pixels per mm at zoom 1 and the drawing area's centre. */
+/* Pixels per mm at zoom 1 (the x-y box fills 92 % of the drawing area)
+ * and the drawing area's centre. */
 static double ed_scale(const vw_editor *ed, int w, int h, double *cx,
 		       double *cy)
 {
@@ -504,7 +505,7 @@ static double ed_scale(const vw_editor *ed, int w, int h, double *cx,
 		ah = 10;
 	*cx = 0.5 * w;
 	*cy = VW_ED_TOP + 0.5 * ah;
-	return 0.92 * fmin(w, ah) / (2.0 * ed->radius);
+	return 0.92 * fmin(w / (2.0 * ed->half[0]), ah / (2.0 * ed->half[1]));
 }
 
 void vw_editor_project(const vw_editor *ed, uint32_t idx, int w, int h,

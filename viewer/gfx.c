@@ -426,6 +426,18 @@ static void fmt_mm(char *buf, size_t len, double v, double range, int sign)
 		snprintf(buf, len, sign && v > 0 ? "+%.0f" : "%.0f", v);
 }
 
+/* A round step (1, 2, 5 times a power of ten) of at least x. */
+static double nice_step(double x)
+{
+	double p, f;
+
+	if (!(x > 0))
+		return 1.0;
+	p = pow(10.0, floor(log10(x)));
+	f = x / p;
+	return (f <= 1.0 ? 1.0 : f <= 2.0 ? 2.0 : f <= 5.0 ? 5.0 : 10.0) * p;
+}
+
 static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 			   int w, int h)
 {
@@ -433,7 +445,6 @@ static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 	float x0 = (float)(w - bw + 12), x1 = x0 + 22;
 	float y0 = (float)(h * 0.15), y1 = (float)(h * 0.80);
 	double lo = s->range[v->color][0], hi = s->range[v->color][1];
-	double near = s->range[VW_COLOR_DEPTH][1];
 	int i, n = 64;
 	char buf[32];
 
@@ -448,17 +459,26 @@ static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 		vw_colormap(v->color, 1.0 - (double)(i + 1) / n, cb);
 		ovl_quad2(g, x0, ya, x1, yb, ct, cb);
 	}
-	for (i = 0; i <= 4; i++) {
-		double t = i / 4.0, val = hi - t * (hi - lo);
-		float y = y0 + (float)t * (y1 - y0);
+	if (v->color == VW_COLOR_DEPTH) {
+		/* mm behind the nearest point, at round steps from 0. */
+		double range = hi - lo, step = nice_step(range / 4.0), d;
 
-		/* Depth is labelled as mm behind the nearest point. */
-		if (v->color == VW_COLOR_DEPTH)
-			val = near - val;
-		fmt_mm(buf, sizeof(buf), val, hi - lo,
-		       v->color == VW_COLOR_ASYMMETRY);
-		ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
-		ovl_text(g, x1 + 8, y - 7, 2, buf, white);
+		for (d = 0; range > 0 && d <= range * (1 + 1e-9); d += step) {
+			float y = y0 + (float)(d / range) * (y1 - y0);
+
+			fmt_mm(buf, sizeof(buf), d, range, 0);
+			ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
+			ovl_text(g, x1 + 8, y - 7, 2, buf, white);
+		}
+	} else {
+		for (i = 0; i <= 4; i++) {
+			double t = i / 4.0, val = hi - t * (hi - lo);
+			float y = y0 + (float)t * (y1 - y0);
+
+			fmt_mm(buf, sizeof(buf), val, hi - lo, 1);
+			ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
+			ovl_text(g, x1 + 8, y - 7, 2, buf, white);
+		}
 	}
 	ovl_text(g, x0 - 6, y0 - 40, 2,
 		 v->color == VW_COLOR_DEPTH ? "DEPTH" : "ASYM.", white);

@@ -38,7 +38,7 @@ struct vw_editor {
 	const surf_point *pts;
 	size_t n_pts;
 	double centre[3];
-	double radius;      /* half the diagonal of the x-y box (mm) */
+	double half[2];     /* half the x-y box (mm), at least 1 */
 	struct vw_ed_state st;
 	struct vw_ed_state undo[VW_ED_UNDO_MAX]; /* ring of snapshots */
 	size_t n_undo, undo_head;

@@ -324,6 +324,16 @@ void vw_window_poll(vw_window *win);
 int vw_window_run(vw_window *win);
 
 /*
+ * The display on arrays in one call (for `station model`'s last step):
+ * builds the scene, opens a window sized to the data (view may be NULL for
+ * the defaults), runs until the user exits. Errors as vw_scene_new and
+ * vw_window_open; err says why.
+ */
+int vw_display(const surf_point *pts, size_t n_pts, const surf_tri *tris,
+	       size_t n_tris, const vw_view *view, const char *title,
+	       char *err, size_t err_len);
+
+/*
  * The input callbacks, as installed on every window this module opens
  * (signatures of GLFW 3.3). Work for display and editor windows alike.
  */

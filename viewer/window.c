@@ -502,6 +502,39 @@ void vw_glfw_scroll(struct GLFWwindow *w, double dx, double dy)
 		vw_editor_zoom_by(((vw_editor_window *)b)->ed, dy);
 }
 
+int vw_display(const surf_point *pts, size_t n_pts, const surf_tri *tris,
+	       size_t n_tris, const vw_view *view, const char *title,
+	       char *err, size_t err_len)
+{
+	vw_scene *s = NULL;
+	vw_window *win = NULL;
+	size_t bad = 0;
+	int rc;
+
+	rc = vw_scene_new(pts, n_pts, tris, n_tris, &bad, &s);
+	if (rc) {
+		if (rc == VW_E_INDEX)
+			snprintf(err, err_len, "triangle %zu: %s", bad,
+				 vw_strerror(rc));
+		else if (rc == VW_E_NONFINITE)
+			snprintf(err, err_len, "point %zu: %s", bad,
+				 vw_strerror(rc));
+		else
+			snprintf(err, err_len, "%s", vw_strerror(rc));
+		return rc;
+	}
+	rc = vw_window_open(s, view, 0, 0, title, &win, err, err_len);
+	if (rc)
+		goto err_scene;
+	rc = vw_window_run(win);
+	if (rc)
+		snprintf(err, err_len, "drawing: %s", vw_strerror(rc));
+	vw_window_close(win);
+err_scene:
+	vw_scene_free(s);
+	return rc;
+}
+
 /* ------------------------------------------------- the editor on arrays */
 
 int vw_edit_boundary(const surf_point *pts, size_t n_pts,

@@ -481,8 +481,8 @@ static int t_editor_click_zoom(void)
 	vw_editor_rotate(ed, 1, 1);
 	vw_editor_project(ed, 0, w, h, &x, &y);
 	vw_editor_project(ed, 5, w, h, &cx, &cy);
-	/* 0.5 mm of depth apart at about 89 px/mm; 5 mm apart before. */
-	CHECK(fabs(x - cx) < 50 && fabs(y - cy) < 1e-6, "rotated: %g vs %g", x, cx);
+	/* 0.5 mm of depth apart at about 142 px/mm; 5 mm apart before. */
+	CHECK(fabs(x - cx) < 80 && fabs(y - cy) < 1e-6, "rotated: %g vs %g", x, cx);
 	vw_editor_reset_view(ed);
 	vw_editor_project(ed, 0, w, h, &x, &y);
 	vw_editor_project(ed, 5, w, h, &cx, &cy);
