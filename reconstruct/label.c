@@ -493,6 +493,60 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	return best;
 }
 
+/*
+ * Mislabels by aliasing: where the lattice meets another surface (the
+ * wall beside the body), a patch of that surface can continue the grid
+ * with every label shifted by a grid vector close to the epipolar
+ * direction, at a depth that happens to continue the subject's. Such a
+ * patch fits the rays only approximately: its misses ramp across it,
+ * well above the noise of correctly labelled dots. So: a dot whose miss
+ * is far above the frame's typical miss is rejected, and so is one whose
+ * lattice neighbourhood (5 x 5 labels) has a median miss well above it.
+ */
+static void miss_checks(rec_session *s, size_t m)
+{
+	size_t i, n = 0;
+	double g, thr1, thr2;
+
+	for (i = 0; i < s->n_dots; i++)
+		if (s->dots[i].row >= 0)
+			s->tmp[n++] = s->dot_miss[i];
+	if (n < 8)
+		return;
+	g = rec_select(s->tmp, n, n / 2);
+	thr1 = fmax(s->o.miss_floor_mm, s->o.miss_ratio * g);
+	thr2 = fmax(0.5 * s->o.miss_floor_mm, 0.5 * s->o.miss_ratio * g);
+	s->sum.miss_median_mm = g;
+	for (i = 0; i < s->n_dots; i++)
+		if (s->dots[i].row >= 0 && i != m && s->dot_miss[i] > thr1)
+			s->comp_of[i] = -3;
+		else
+			s->comp_of[i] = 0;
+	for (i = 0; i < s->n_dots; i++) {
+		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
+		size_t k = 0;
+
+		if (r < 0 || i == m || s->comp_of[i])
+			continue;
+		for (dr = -2; dr <= 2; dr++)
+			for (dc = -2; dc <= 2; dc++) {
+				int rr = r + dr, cc = c + dc;
+				int32_t j;
+
+				if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+					continue;
+				j = s->label_dot[(size_t)rr * s->cols + cc];
+				if (j >= 0 && k < s->ring_cap)
+					s->ring[k++] = s->dot_miss[j];
+			}
+		if (k >= 3 && rec_select(s->ring, k, k / 2) > thr2)
+			s->comp_of[i] = -4;
+	}
+	for (i = 0; i < s->n_dots; i++)
+		if (s->comp_of[i] < 0)
+			unassign(s, i, REC_DOT_MISS);
+}
+
 /* Breadth-first growth over the grid from the dots already in the queue. */
 static void grow(rec_session *s, size_t head, size_t tail)
 {
@@ -569,6 +623,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 				     s->dots[i].row * s->cols + s->dots[i].col))
 			unassign(s, i, REC_DOT_AMBIGUOUS);
 	}
+	miss_checks(s, m);
 	/* dots hanging on a single lattice link */
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->dots[i].row < 0 || i == m)

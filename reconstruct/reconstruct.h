@@ -83,6 +83,8 @@ typedef struct rec_opts {
 	/* labelling and triangulation */
 	double depth_min, depth_max; /* working range, camera depth, mm */
 	double max_miss_mm;      /* camera ray / projector ray miss: above = mislabel */
+	double miss_ratio;       /* a miss above ratio x the frame's median: mislabel */
+	double miss_floor_mm;    /* ... but never below this */
 	double max_step_mm;      /* depth change between grid neighbours, mm */
 	double search_px;        /* match radius around a predicted dot, px (0: auto) */
 	size_t min_component;    /* smallest lattice part kept as subject */
@@ -119,6 +121,7 @@ typedef struct rec_summary {
 	double noise;            /* median background noise, sensor units */
 	double dot_sigma;        /* median dot width, px */
 	double miss_rms_mm, miss_max_mm; /* over the points */
+	double miss_median_mm;   /* over the labelled dots, before the miss checks */
 	double depth_lo_mm, depth_hi_mm; /* depth range of the points */
 } rec_summary;
 

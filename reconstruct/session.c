@@ -37,8 +37,8 @@ void rec_opts_default(rec_opts *o)
 {
 	memset(o, 0, sizeof(*o));
 	o->tile = 64;
-	o->thresh_sigma = 4.0;
-	o->peak_sigma = 7.0;
+	o->thresh_sigma = 3.5;
+	o->peak_sigma = 5.0;
 	o->min_noise = 0.5;
 	o->min_area = 3;
 	o->max_area = 2500;
@@ -48,6 +48,8 @@ void rec_opts_default(rec_opts *o)
 	o->depth_min = 800;
 	o->depth_max = 2500;
 	o->max_miss_mm = 0.25;
+	o->miss_ratio = 6;
+	o->miss_floor_mm = 0.03;
 	o->max_step_mm = 25;
 	o->search_px = 0;
 	o->min_component = 20;
@@ -82,7 +84,7 @@ static int opts_check(const rec_opts *o, char *err, size_t err_len)
 	    o->peak_sigma <= 0 || o->min_area < 1 || o->max_area < o->min_area ||
 	    o->max_elongation < 1 || o->max_sigma_ratio < 1 || o->marker_ratio <= 1 ||
 	    o->depth_min <= 0 || o->depth_max <= o->depth_min ||
-	    o->max_miss_mm <= 0 || o->max_step_mm <= 0 || o->search_px < 0) {
+	    o->max_miss_mm <= 0 || o->miss_ratio < 1 || o->miss_floor_mm < 0 || o->max_step_mm <= 0 || o->search_px < 0) {
 		snprintf(err, err_len, "reconstruction options out of range");
 		return -EINVAL;
 	}
