@@ -330,12 +330,19 @@ typedef struct cap_trigger cap_trigger;
 int cap_trigger_open(const cap_trigger_config *cfg, cap_trigger **out,
 		     char *err, size_t err_len);
 void cap_trigger_close(cap_trigger *t);
-/* Readable when edge events are pending (poll it, then cap_trigger_read). */
+/*
+ * An epoll descriptor, readable when edge events are pending or when a
+ * level seen inside a bounce has held for the debounce window: poll it,
+ * then call cap_trigger_read.
+ */
 int cap_trigger_fd(const cap_trigger *t);
 /*
- * Reads the pending events without blocking. Returns 1 and the time of
- * the (first) accepted press in *press_ns, 0 if none was accepted, or a
- * negative errno.
+ * Reads the pending events without blocking, then the line's level (the
+ * kernel derives an edge's direction from a later level read, so fast
+ * bounce can report wrong directions; the level is the truth), and
+ * re-arms the settle timer. Returns 1 and the time of the (first)
+ * accepted press in *press_ns, 0 if none was accepted, or a negative
+ * errno.
  */
 int cap_trigger_read(cap_trigger *t, int64_t *press_ns);
 const char *cap_trigger_error(const cap_trigger *t);
@@ -360,6 +367,11 @@ void cap_debounce_init(cap_debounce *d, int debounce_ms);
 /* Feeds one edge (pressed = the line's new state is "pressed"); returns
  * 1 if it is an accepted press, 0 otherwise. */
 int cap_debounce_feed(cap_debounce *d, int64_t t_ns, int pressed);
+/* At time now_ns (no new edge): if the level left by the last edge has
+ * held for the window, it becomes the state; returns 1 if that is a press. */
+int cap_debounce_settle(cap_debounce *d, int64_t now_ns);
+/* When cap_debounce_settle will next decide something, -1 if never. */
+int64_t cap_debounce_deadline_ns(const cap_debounce *d);
 
 /* ------------------------------------------------------------------ */
 /* Acquisition sequence                                                */

@@ -9,6 +9,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/epoll.h>
+#include <sys/timerfd.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "capture/internal.h"
 
@@ -16,6 +20,7 @@ struct cap_trigger {
 	struct gpiod_chip *chip;
 	struct gpiod_line *line;
 	cap_debounce deb;
+	int epfd, tfd;
 	char label[96];
 	char err[CAP_ERR_LEN];
 };
@@ -48,6 +53,25 @@ int cap_debounce_feed(cap_debounce *d, int64_t t_ns, int pressed)
 	if (d->last_edge_ns == INT64_MIN || t_ns > d->last_edge_ns)
 		d->last_edge_ns = t_ns;
 	return accepted;
+}
+
+int cap_debounce_settle(cap_debounce *d, int64_t now_ns)
+{
+	int accepted;
+
+	if (d->raw == d->pressed || d->last_edge_ns == INT64_MIN ||
+	    now_ns - d->last_edge_ns < d->window_ns)
+		return 0;
+	accepted = d->raw && !d->pressed;
+	d->pressed = d->raw;
+	return accepted;
+}
+
+int64_t cap_debounce_deadline_ns(const cap_debounce *d)
+{
+	if (d->raw == d->pressed || d->last_edge_ns == INT64_MIN)
+		return -1;
+	return d->last_edge_ns + d->window_ns;
 }
 
 int cap_trigger_open(const cap_trigger_config *cfg, cap_trigger **out,
@@ -103,9 +127,35 @@ int cap_trigger_open(const cap_trigger_config *cfg, cap_trigger **out,
 	/* Start from the line's current level, so a held switch is no press. */
 	rc = gpiod_line_get_value(t->line);
 	t->deb.pressed = t->deb.raw = rc > 0;
+	t->tfd = timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
+	t->epfd = epoll_create1(EPOLL_CLOEXEC);
+	if (t->tfd < 0 || t->epfd < 0) {
+		rc = -errno;
+		cap_errf(err, err_len, "trigger %s: timerfd/epoll: %s", t->label,
+			 strerror(errno));
+		goto err_fds;
+	}
+	{
+		struct epoll_event ev = { .events = EPOLLIN };
+		ev.data.fd = gpiod_line_event_get_fd(t->line);
+		if (epoll_ctl(t->epfd, EPOLL_CTL_ADD, ev.data.fd, &ev) < 0)
+			goto err_epoll;
+		ev.data.fd = t->tfd;
+		if (epoll_ctl(t->epfd, EPOLL_CTL_ADD, t->tfd, &ev) < 0)
+			goto err_epoll;
+	}
 	*out = t;
 	return 0;
 
+err_epoll:
+	rc = -errno;
+	cap_errf(err, err_len, "trigger %s: epoll_ctl: %s", t->label, strerror(errno));
+err_fds:
+	if (t->tfd >= 0)
+		close(t->tfd);
+	if (t->epfd >= 0)
+		close(t->epfd);
+	gpiod_line_release(t->line);
 err_chip:
 	gpiod_chip_close(t->chip);
 err_free:
@@ -117,6 +167,8 @@ void cap_trigger_close(cap_trigger *t)
 {
 	if (!t)
 		return;
+	close(t->epfd);
+	close(t->tfd);
 	gpiod_line_release(t->line);
 	gpiod_chip_close(t->chip);
 	free(t);
@@ -124,7 +176,15 @@ void cap_trigger_close(cap_trigger *t)
 
 int cap_trigger_fd(const cap_trigger *t)
 {
-	return gpiod_line_event_get_fd(t->line);
+	return t->epfd;
+}
+
+static int64_t mono_ns(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
 int cap_trigger_read(cap_trigger *t, int64_t *press_ns)
@@ -166,6 +226,32 @@ int cap_trigger_read(cap_trigger *t, int64_t *press_ns)
 				*press_ns = ts;
 			}
 		}
+	}
+	/* The level now is what the bounce left. */
+	int level = gpiod_line_get_value(t->line);
+	if (level >= 0)
+		t->deb.raw = level;
+	int64_t now = mono_ns();
+	if (cap_debounce_settle(&t->deb, now) && !found) {
+		found = 1;
+		*press_ns = now;
+	}
+	/* Wake the owner's poll when the bounce will have settled. */
+	uint64_t expirations;
+	ssize_t rd = read(t->tfd, &expirations, sizeof(expirations));
+	(void)rd;
+	int64_t dl = cap_debounce_deadline_ns(&t->deb);
+	struct itimerspec its = { { 0, 0 }, { 0, 0 } };
+	if (dl >= 0) {
+		if (dl <= now)
+			dl = now + 1000000;
+		its.it_value.tv_sec = dl / 1000000000;
+		its.it_value.tv_nsec = dl % 1000000000;
+	}
+	if (timerfd_settime(t->tfd, TFD_TIMER_ABSTIME, &its, NULL) < 0) {
+		snprintf(t->err, sizeof(t->err), "trigger %s: timerfd_settime: %s",
+			 t->label, strerror(errno));
+		return -errno;
 	}
 	return found;
 }

@@ -1061,6 +1061,27 @@ static void t_trigger_debounce(void)
 	CHECK(cap_debounce_feed(&d, 320 * ms, 0) == 0, "bounce");
 	CHECK(cap_debounce_feed(&d, 400 * ms, 1) == 1, "next press");
 	CHECK(cap_debounce_feed(&d, 400 * ms, 1) == 0, "the same edge twice");
+	CHECK(cap_debounce_deadline_ns(&d) == -1, "nothing pending");
+
+	/* settling without a further edge: a bounce that ends pressed is a
+	 * press once it has held for the window, found by the timer */
+	cap_debounce_init(&d, 30);
+	CHECK(cap_debounce_feed(&d, 0, 0) == 0, "a falling first edge (direction misread)");
+	CHECK(cap_debounce_feed(&d, 1 * ms, 1) == 0, "bounce");
+	CHECK(cap_debounce_feed(&d, 2 * ms, 0) == 0, "bounce");
+	CHECK(cap_debounce_feed(&d, 3 * ms, 1) == 0, "bounce, ends pressed");
+	CHECK(cap_debounce_deadline_ns(&d) == 33 * ms, "deadline %lld",
+	      (long long)cap_debounce_deadline_ns(&d));
+	CHECK(cap_debounce_settle(&d, 20 * ms) == 0, "settled too early");
+	CHECK(cap_debounce_settle(&d, 33 * ms) == 1, "held press not found");
+	CHECK(cap_debounce_settle(&d, 40 * ms) == 0, "found twice");
+	CHECK(cap_debounce_deadline_ns(&d) == -1, "still pending");
+	/* a bounce that ends released settles to released, no press */
+	CHECK(cap_debounce_feed(&d, 500 * ms, 0) == 0, "release");
+	CHECK(cap_debounce_feed(&d, 501 * ms, 1) == 0, "bounce");
+	CHECK(cap_debounce_feed(&d, 502 * ms, 0) == 0, "bounce, ends released");
+	CHECK(cap_debounce_settle(&d, 600 * ms) == 0, "release bounce made a press");
+	CHECK(cap_debounce_feed(&d, 700 * ms, 1) == 1, "next clean press");
 }
 
 static void t_trigger_bad_chip(void)
