@@ -93,6 +93,25 @@ struct surf_mclain {
 	surf_tri *tris;
 	size_t n_tris, cap, bound;
 	size_t bound_lines; /* lines closed with no point: Boundary lines */
+
+	/* constrained mode */
+	int constrained;
+	uint32_t *poly; /* the boundary polygon (input, then internal indices) */
+	uint32_t *poly2;
+	size_t n_poly;
+	uint32_t *inv;      /* input index -> internal index */
+	double *segxy;      /* segment k: x0 y0 x1 y1 */
+	uint32_t *seg_start; /* cell -> segments (CSR), n_cells + 1 */
+	uint32_t *seg_ids;
+	size_t seg_ids_cap;
+	uint32_t *seg_stamp;
+	uint32_t stamp;
+	struct onseg *onseg; /* points found on a boundary segment */
+};
+
+struct onseg {
+	uint32_t seg, pt;
+	double t; /* position along the segment */
 };
 
 /* ------------------------------------------------------------ line list */
@@ -234,10 +253,9 @@ static inline int cell_y(const surf_mclain *m, double y)
  * Buckets the used points (m->used[0..n)) by counting sort; internal index
  * = position in bucket order.
  */
-static void grid_build(surf_mclain *m, const surf_point *pts, size_t n)
+static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 {
 	double w, h, cells;
-	size_t n_cells;
 
 	m->x0 = m->x1 = pts[m->used[0]].x;
 	m->y0 = m->y1 = pts[m->used[0]].y;
@@ -268,8 +286,13 @@ static void grid_build(surf_mclain *m, const surf_point *pts, size_t n)
 	/* Overflowing w (1e308 spreads) leaves ix = 0: one column, still right. */
 	m->ix = w > 0.0 && isfinite(w) ? m->gx / w : 0.0;
 	m->iy = h > 0.0 && isfinite(h) ? m->gy / h : 0.0;
+}
 
-	n_cells = (size_t)m->gx * (size_t)m->gy;
+/* Fills the grid (set up before) with the used points m->used[0..n). */
+static void grid_fill(surf_mclain *m, const surf_point *pts, size_t n)
+{
+	size_t n_cells = (size_t)m->gx * (size_t)m->gy;
+
 	memset(m->cstart, 0, (n_cells + 1) * sizeof(*m->cstart));
 	for (size_t k = 0; k < n; k++) {
 		const surf_point *p = &pts[m->used[k]];
@@ -428,6 +451,9 @@ static void circle_narrow(const surf_mclain *m, const double *pu,
 
 /* ---------------------------------------------------------------- search */
 
+static int tri_clear(surf_mclain *m, const double *a, const double *b,
+		     const double *c);
+
 typedef struct search {
 	uint32_t u, v;
 	const double *pu, *pv;
@@ -475,15 +501,19 @@ static void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 		o = surf_orient2d_fast(s->pu, s->pv, pq);
 		if (!(o > 0.0))
 			continue;
+		ic = 1.0;
 		if (s->best != SURF_NONE) {
 			ic = surf_incircle(s->pu, s->pv,
 					   m->xy + 2 * (size_t)s->best, pq);
 			if (ic < 0.0)
 				continue;
-			if (ic == 0.0) {
-				m->ties[s->n_ties++] = q;
-				continue;
-			}
+		}
+		/* constrained: only points the boundary does not hide */
+		if (m->constrained && !tri_clear(m, s->pu, s->pv, pq))
+			continue;
+		if (ic == 0.0) {
+			m->ties[s->n_ties++] = q;
+			continue;
 		}
 		s->best = q;
 		s->best_orient = o;
@@ -568,6 +598,438 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 			break;
 	}
 	return s.n_ties;
+}
+
+/* -------------------------------------------------------- the boundary */
+
+/*
+ * Constrained mode (thesis 3.5.2 and Appendix A.2, with the failure of
+ * section 5.2 fixed). The thesis rejects a proposed triangle only when it
+ * has a boundary point as a vertex, so a triangle of three inner points
+ * can reach across the boundary (figure 5.2) and the run never ends. Here
+ * the line list starts with the boundary segments themselves, each with the
+ * inside of the (counter-clockwise) polygon on its left, and a point is a
+ * candidate for a line only when the triangle it would make meets no
+ * boundary segment: no segment crosses its edges, and no boundary vertex
+ * lies inside it or inside one of its edges. Among the candidates the one
+ * with the least circle wins, as before: that is the constrained Delaunay
+ * triangle of the line (a candidate inside the winner's circle would be
+ * visible from it). Every triangle is then inside the polygon, every line
+ * in the list has the unfilled inside on its left, and the same counting
+ * argument as the unconstrained case bounds the run.
+ */
+
+static inline int on_closed_segment(const double *a, const double *b,
+				    const double *p)
+{
+	return surf_orient2d_fast(a, b, p) == 0.0 &&
+	       dmin(a[0], b[0]) <= p[0] && p[0] <= dmax(a[0], b[0]) &&
+	       dmin(a[1], b[1]) <= p[1] && p[1] <= dmax(a[1], b[1]);
+}
+
+/* p strictly inside segment a-b (collinear, not an endpoint). */
+static inline int on_open_segment(const double *a, const double *b,
+				  const double *p)
+{
+	if (!on_closed_segment(a, b, p))
+		return 0;
+	return !(p[0] == a[0] && p[1] == a[1]) && !(p[0] == b[0] && p[1] == b[1]);
+}
+
+static inline int sgn(double v)
+{
+	return (v > 0.0) - (v < 0.0);
+}
+
+/* Closed segments a-b and c-d intersect. */
+static int segs_meet(const double *a, const double *b, const double *c,
+		     const double *d)
+{
+	int o1 = sgn(surf_orient2d_fast(a, b, c));
+	int o2 = sgn(surf_orient2d_fast(a, b, d));
+	int o3 = sgn(surf_orient2d_fast(c, d, a));
+	int o4 = sgn(surf_orient2d_fast(c, d, b));
+
+	if (o1 * o2 < 0 && o3 * o4 < 0)
+		return 1;
+	return (o1 == 0 && on_closed_segment(a, b, c)) ||
+	       (o2 == 0 && on_closed_segment(a, b, d)) ||
+	       (o3 == 0 && on_closed_segment(c, d, a)) ||
+	       (o4 == 0 && on_closed_segment(c, d, b));
+}
+
+/*
+ * Calls fn on every cell segment `sg` (x0 y0 x1 y1) may touch: per column
+ * slab, the rows of the segment's y-range there, all widened by 1 % of a
+ * cell so that rounding cannot hide a touch.
+ */
+static size_t seg_cells(const surf_mclain *m, const double *sg, uint32_t id,
+			uint32_t *fill)
+{
+	double xl = dmin(sg[0], sg[2]), xh = dmax(sg[0], sg[2]);
+	double cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
+	double ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	int i0 = cell_x(m, xl - 0.01 * cw), i1 = cell_x(m, xh + 0.01 * cw);
+	size_t count = 0;
+
+	for (int i = i0; i <= i1; i++) {
+		double xs = xl, xe = xh, ys, ye, yl, yh;
+		int j0, j1;
+
+		if (m->ix > 0.0) {
+			xs = dmax(xl, m->x0 + (i - 0.01) * cw);
+			xe = dmin(xh, m->x0 + (i + 1.01) * cw);
+		}
+		if (sg[2] != sg[0] && m->ix > 0.0) {
+			double sl = (sg[3] - sg[1]) / (sg[2] - sg[0]);
+
+			ys = sg[1] + (xs - sg[0]) * sl;
+			ye = sg[1] + (xe - sg[0]) * sl;
+		} else {
+			ys = sg[1];
+			ye = sg[3];
+		}
+		yl = dmax(dmin(ys, ye), dmin(sg[1], sg[3]));
+		yh = dmin(dmax(ys, ye), dmax(sg[1], sg[3]));
+		if (!(yl <= yh)) { /* rounding or NaN: the whole y-range */
+			yl = dmin(sg[1], sg[3]);
+			yh = dmax(sg[1], sg[3]);
+		}
+		j0 = cell_y(m, yl - 0.01 * ch);
+		j1 = cell_y(m, yh + 0.01 * ch);
+		for (int j = j0; j <= j1; j++) {
+			size_t c = (size_t)j * m->gx + i;
+
+			if (fill)
+				m->seg_ids[m->seg_start[c]++] = id;
+			else
+				m->seg_start[c + 1]++;
+			count++;
+		}
+	}
+	return count;
+}
+
+/* Builds the cell -> segments index of the polygon m->poly (coordinates in
+ * m->segxy). Grows seg_ids when needed (the one allocation a constrained
+ * run may make; it is kept for the next run). */
+static int seg_grid_build(surf_mclain *m, size_t n_seg)
+{
+	size_t n_cells = (size_t)m->gx * m->gy, total = 0;
+
+	memset(m->seg_start, 0, (n_cells + 1) * sizeof(*m->seg_start));
+	for (size_t k = 0; k < n_seg; k++)
+		total += seg_cells(m, m->segxy + 4 * k, (uint32_t)k, NULL);
+	if (total > m->seg_ids_cap) {
+		uint32_t *ids = realloc(m->seg_ids, total * sizeof(*ids));
+
+		if (!ids)
+			return -ENOMEM;
+		m->seg_ids = ids;
+		m->seg_ids_cap = total;
+	}
+	for (size_t c = 0; c < n_cells; c++)
+		m->seg_start[c + 1] += m->seg_start[c];
+	for (size_t k = 0; k < n_seg; k++)
+		seg_cells(m, m->segxy + 4 * k, (uint32_t)k, m->seg_ids);
+	for (size_t c = n_cells; c > 0; c--)
+		m->seg_start[c] = m->seg_start[c - 1];
+	m->seg_start[0] = 0;
+	return 0;
+}
+
+static inline uint32_t next_stamp(surf_mclain *m, size_t n_seg)
+{
+	if (++m->stamp == 0) {
+		memset(m->seg_stamp, 0, n_seg * sizeof(*m->seg_stamp));
+		m->stamp = 1;
+	}
+	return m->stamp;
+}
+
+/*
+ * Simple polygon check: no two segments meet except consecutive ones at
+ * their shared vertex (and those do not fold back onto each other).
+ */
+static int poly_simple(surf_mclain *m, size_t n_seg)
+{
+	size_t n_cells = (size_t)m->gx * m->gy;
+
+	for (size_t c = 0; c < n_cells; c++) {
+		for (uint32_t x = m->seg_start[c]; x < m->seg_start[c + 1]; x++) {
+			for (uint32_t y = x + 1; y < m->seg_start[c + 1]; y++) {
+				uint32_t i = m->seg_ids[x], j = m->seg_ids[y];
+				const double *a = m->segxy + 4 * (size_t)i;
+				const double *b = m->segxy + 4 * (size_t)j;
+
+				if (i == j)
+					continue;
+				if (j == (i + 1) % n_seg || i == (j + 1) % n_seg) {
+					/* consecutive: p->q->r; bad when r is on
+					 * p-q or p on q-r (folding back) */
+					const double *p, *q, *r;
+
+					if (j == (i + 1) % n_seg) {
+						p = a;
+						q = a + 2;
+						r = b + 2;
+					} else {
+						p = b;
+						q = b + 2;
+						r = a + 2;
+					}
+					if (n_seg == 2 || on_open_segment(p, q, r) ||
+					    on_open_segment(q, r, p) ||
+					    (r[0] == p[0] && r[1] == p[1]))
+						return SURF_E_BOUNDARY;
+					/* a triangle's third segment is consecutive
+					 * with both: nothing more to check */
+					continue;
+				}
+				if (segs_meet(a, a + 2, b, b + 2))
+					return SURF_E_BOUNDARY;
+			}
+		}
+	}
+	return 0;
+}
+
+/*
+ * Where p is with respect to the polygon: 1 inside, 0 outside, 2 on a
+ * segment (then *seg is that segment). Crossing number of the ray to +x,
+ * exact: each decision is an orientation sign. The segments crossing the
+ * ray's line in p's row are all listed in the cells of that row right of
+ * (and including) p's cell.
+ */
+static int poly_locate(surf_mclain *m, size_t n_seg, const double *p,
+		       uint32_t *seg)
+{
+	int ci = cell_x(m, p[0]), cj = cell_y(m, p[1]), inside = 0;
+	uint32_t st = next_stamp(m, n_seg);
+
+	for (int i = ci; i < m->gx; i++) {
+		size_t c = (size_t)cj * m->gx + i;
+
+		for (uint32_t x = m->seg_start[c]; x < m->seg_start[c + 1]; x++) {
+			uint32_t k = m->seg_ids[x];
+			const double *a = m->segxy + 4 * (size_t)k, *b = a + 2;
+			double o;
+
+			if (m->seg_stamp[k] == st)
+				continue;
+			m->seg_stamp[k] = st;
+			o = surf_orient2d_fast(a, b, p);
+			if (o == 0.0 && on_closed_segment(a, b, p)) {
+				*seg = k;
+				return 2;
+			}
+			if ((a[1] > p[1]) != (b[1] > p[1]) &&
+			    (b[1] > a[1] ? o > 0.0 : o < 0.0))
+				inside ^= 1;
+		}
+	}
+	return inside;
+}
+
+/*
+ * Nonzero when the counter-clockwise triangle a, b, c meets no boundary
+ * segment other than at its own vertices or along its edges.
+ */
+static int tri_clear(surf_mclain *m, const double *a, const double *b,
+		     const double *c)
+{
+	const double *v[3] = { a, b, c };
+	double xl = dmin(a[0], dmin(b[0], c[0])), xh = dmax(a[0], dmax(b[0], c[0]));
+	double yl = dmin(a[1], dmin(b[1], c[1])), yh = dmax(a[1], dmax(b[1], c[1]));
+	double cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
+	double ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	int i0 = cell_x(m, xl - 0.01 * cw), i1 = cell_x(m, xh + 0.01 * cw);
+	int j0 = cell_y(m, yl - 0.01 * ch), j1 = cell_y(m, yh + 0.01 * ch);
+	uint32_t st = 0;
+
+	for (int j = j0; j <= j1; j++) {
+		for (int i = i0; i <= i1; i++) {
+			size_t cell = (size_t)j * m->gx + i;
+
+			if (m->seg_start[cell] == m->seg_start[cell + 1])
+				continue;
+			if (!st)
+				st = next_stamp(m, m->n_poly);
+			for (uint32_t x = m->seg_start[cell];
+			     x < m->seg_start[cell + 1]; x++) {
+				uint32_t k = m->seg_ids[x];
+				const double *s0 = m->segxy + 4 * (size_t)k;
+				const double *s1 = s0 + 2;
+				int os0[3], os1[3];
+
+				if (m->seg_stamp[k] == st)
+					continue;
+				m->seg_stamp[k] = st;
+				for (int e = 0; e < 3; e++) {
+					const double *p = v[e], *q = v[(e + 1) % 3];
+
+					os0[e] = sgn(surf_orient2d_fast(p, q, s0));
+					os1[e] = sgn(surf_orient2d_fast(p, q, s1));
+					/* an endpoint inside an edge */
+					if ((os0[e] == 0 && on_open_segment(p, q, s0)) ||
+					    (os1[e] == 0 && on_open_segment(p, q, s1)))
+						return 0;
+					/* a proper crossing */
+					if (os0[e] * os1[e] < 0 &&
+					    sgn(surf_orient2d_fast(s0, s1, p)) *
+							    sgn(surf_orient2d_fast(s0, s1, q)) <
+						    0)
+						return 0;
+				}
+				/* an endpoint strictly inside */
+				if ((os0[0] > 0 && os0[1] > 0 && os0[2] > 0) ||
+				    (os1[0] > 0 && os1[1] > 0 && os1[2] > 0))
+					return 0;
+			}
+		}
+	}
+	return 1;
+}
+
+static int cmp_onseg(const void *x, const void *y)
+{
+	const struct onseg *a = x, *b = y;
+
+	if (a->seg != b->seg)
+		return a->seg < b->seg ? -1 : 1;
+	return a->t < b->t ? -1 : a->t > b->t;
+}
+
+static void seg_coords(surf_mclain *m, const surf_point *pts, size_t n_seg)
+{
+	for (size_t k = 0; k < n_seg; k++) {
+		const surf_point *a = &pts[m->poly[k]];
+		const surf_point *b = &pts[m->poly[(k + 1) % n_seg]];
+
+		m->segxy[4 * k] = a->x;
+		m->segxy[4 * k + 1] = a->y;
+		m->segxy[4 * k + 2] = b->x;
+		m->segxy[4 * k + 3] = b->y;
+	}
+}
+
+/*
+ * Prepares the boundary: maps its vertices (deleted ones dropped,
+ * duplicates to the point kept), checks it is a simple polygon, orients it
+ * counter-clockwise, marks the points outside it (PF_OUTSIDE), and inserts
+ * the points lying on a segment into the polygon. The grid is set up over
+ * m->used[0..n) (all candidate points). Returns 0 or SURF_E_BOUNDARY,
+ * -ENOMEM. *n_outside counts the points left out.
+ */
+static int boundary_prepare(surf_mclain *m, const surf_point *pts,
+			    size_t n_pts, const surf_mclain_opts *opts,
+			    size_t n, size_t *n_outside)
+{
+	size_t k = 0, n_seg, n_on = 0, low = 0;
+	double pl[2], pp[2], pn[2];
+	int ret;
+
+	for (size_t i = 0; i < opts->n_boundary; i++) {
+		uint32_t b = opts->boundary[i];
+
+		if (m->flag[b] == PF_DELETED)
+			continue;
+		if (m->flag[b] == PF_DUP)
+			b = m->dup_of[b];
+		if (k > 0 && m->poly[k - 1] == b)
+			continue;
+		m->poly[k++] = b;
+	}
+	while (k > 1 && m->poly[k - 1] == m->poly[0])
+		k--;
+	if (k < 3)
+		return SURF_E_BOUNDARY;
+	/* a vertex twice: not simple (status[] serves as the mark table) */
+	memset(m->status, 0, n_pts);
+	for (size_t i = 0; i < k; i++) {
+		if (m->status[m->poly[i]])
+			return SURF_E_BOUNDARY;
+		m->status[m->poly[i]] = 1;
+	}
+	n_seg = k;
+
+	/* counter-clockwise: the turn at the lowest (then leftmost) vertex */
+	for (size_t i = 1; i < k; i++) {
+		const surf_point *a = &pts[m->poly[i]], *b = &pts[m->poly[low]];
+
+		if (a->y < b->y || (a->y == b->y && a->x < b->x))
+			low = i;
+	}
+	pl[0] = pts[m->poly[(low + k - 1) % k]].x;
+	pl[1] = pts[m->poly[(low + k - 1) % k]].y;
+	pp[0] = pts[m->poly[low]].x;
+	pp[1] = pts[m->poly[low]].y;
+	pn[0] = pts[m->poly[(low + 1) % k]].x;
+	pn[1] = pts[m->poly[(low + 1) % k]].y;
+
+	grid_setup(m, pts, n);
+	seg_coords(m, pts, n_seg);
+	ret = seg_grid_build(m, n_seg);
+	if (ret)
+		return ret;
+	memset(m->seg_stamp, 0, n_seg * sizeof(*m->seg_stamp));
+	m->stamp = 0;
+	ret = poly_simple(m, n_seg);
+	if (ret)
+		return ret;
+	if (surf_orient2d(pl, pp, pn) < 0.0) {
+		for (size_t i = 0; i < k / 2; i++) {
+			uint32_t t = m->poly[i];
+
+			m->poly[i] = m->poly[k - 1 - i];
+			m->poly[k - 1 - i] = t;
+		}
+		seg_coords(m, pts, n_seg);
+		ret = seg_grid_build(m, n_seg);
+		if (ret)
+			return ret;
+	}
+
+	/* classify the other points (the polygon's are marked in status[]) */
+	*n_outside = 0;
+	for (size_t j = 0; j < n; j++) {
+		uint32_t q = m->used[j], sg = 0;
+		double p[2] = { pts[q].x, pts[q].y };
+		int where;
+
+		if (m->status[q])
+			continue;
+		where = poly_locate(m, n_seg, p, &sg);
+		if (where == 0) {
+			m->flag[q] = PF_OUTSIDE;
+			(*n_outside)++;
+		} else if (where == 2) {
+			const double *s = m->segxy + 4 * (size_t)sg;
+			double dx = s[2] - s[0], dy = s[3] - s[1];
+
+			m->onseg[n_on].seg = sg;
+			m->onseg[n_on].pt = q;
+			m->onseg[n_on].t = fabs(dx) >= fabs(dy) ?
+						   (dx > 0 ? p[0] : -p[0]) :
+						   (dy > 0 ? p[1] : -p[1]);
+			n_on++;
+		}
+	}
+	/* insert the points found on segments, in order along each */
+	if (n_on) {
+		size_t o = 0, w = 0;
+
+		qsort(m->onseg, n_on, sizeof(*m->onseg), cmp_onseg);
+		for (size_t i = 0; i < k; i++) {
+			m->poly2[w++] = m->poly[i];
+			while (o < n_on && m->onseg[o].seg == i)
+				m->poly2[w++] = m->onseg[o++].pt;
+		}
+		memcpy(m->poly, m->poly2, w * sizeof(*m->poly));
+		k = w;
+	}
+	m->n_poly = k;
+	return 0;
 }
 
 /* ------------------------------------------------------------ the fan */
@@ -655,10 +1117,13 @@ static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c)
 
 /* ------------------------------------------------------------ the driver */
 
-static int triangulate(surf_mclain *m, size_t n)
+/*
+ * The first line (Appendix A.1): P1 the point nearest the centre of the
+ * region, P2 its nearest neighbour; both directions are listed.
+ */
+static int seed_lines(surf_mclain *m, size_t n, uint64_t *next)
 {
 	uint32_t p1 = 0, p2 = SURF_NONE;
-	uint64_t next;
 	double cx = 0.5 * (m->x0 + m->x1), cy = 0.5 * (m->y0 + m->y1);
 	double best = INFINITY;
 	int ret;
@@ -687,8 +1152,24 @@ static int triangulate(surf_mclain *m, size_t n)
 	ret = line_append(m, line_key(p2, p1));
 	if (!ret)
 		ret = line_append(m, line_key(p1, p2));
-	next = line_key(p1, p2);
+	*next = line_key(p1, p2);
+	return ret;
+}
 
+static int triangulate(surf_mclain *m, size_t n)
+{
+	uint64_t next;
+	int ret = 0;
+
+	if (m->constrained) {
+		/* The line list starts with the boundary, inside to the left. */
+		for (size_t i = 0; i < m->n_poly && !ret; i++)
+			ret = line_append(m, line_key(m->poly[i],
+						      m->poly[(i + 1) % m->n_poly]));
+		next = LINE_EMPTY;
+	} else {
+		ret = seed_lines(m, n, &next);
+	}
 	while (!ret) {
 		uint32_t u, v, prev;
 		size_t nt;
@@ -714,6 +1195,13 @@ static int triangulate(surf_mclain *m, size_t n)
 		m->last_append = LINE_EMPTY;
 		prev = v;
 		for (size_t i = 0; i < nt && !ret; i++) {
+			/* constrained: a fan triangle must be clear too (the first
+			 * was checked by the search) */
+			if (i > 0 && m->constrained &&
+			    !tri_clear(m, m->xy + 2 * (size_t)u,
+				       m->xy + 2 * (size_t)prev,
+				       m->xy + 2 * (size_t)m->ties[i]))
+				break;
 			ret = emit_triangle(m, u, prev, m->ties[i]);
 			prev = m->ties[i];
 		}
@@ -748,6 +1236,14 @@ void surf_mclain_free(surf_mclain *m)
 	free(m->cstart);
 	free(m->queue);
 	free(m->table);
+	free(m->poly);
+	free(m->poly2);
+	free(m->inv);
+	free(m->segxy);
+	free(m->seg_start);
+	free(m->seg_ids);
+	free(m->seg_stamp);
+	free(m->onseg);
 	free(m);
 }
 
@@ -781,9 +1277,17 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->cstart = malloc((n + 2) * sizeof(*m->cstart));
 	m->queue = malloc(m->q_cap * sizeof(*m->queue));
 	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
+	m->poly = malloc((n + 1) * sizeof(*m->poly));
+	m->poly2 = malloc((n + 1) * sizeof(*m->poly2));
+	m->inv = malloc(n * sizeof(*m->inv));
+	m->segxy = malloc(4 * (n + 1) * sizeof(*m->segxy));
+	m->seg_start = malloc((n + 2) * sizeof(*m->seg_start));
+	m->seg_stamp = malloc((n + 1) * sizeof(*m->seg_stamp));
+	m->onseg = malloc(n * sizeof(*m->onseg));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
 	    !m->xy || !m->status || !m->ties || !m->cstart || !m->queue ||
-	    !m->table) {
+	    !m->table || !m->poly || !m->poly2 || !m->inv || !m->segxy ||
+	    !m->seg_start || !m->seg_stamp || !m->onseg) {
 		surf_mclain_free(m);
 		return -ENOMEM;
 	}
@@ -842,6 +1346,9 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 	    (opts->n_boundary && !opts->boundary))
 		return -EINVAL;
 
+	for (size_t i = 0; i < opts->n_boundary; i++)
+		if (opts->boundary[i] >= n_pts)
+			return SURF_E_INDEX;
 	memset(m->flag, PF_USE, n_pts);
 	for (size_t i = 0; i < opts->n_deleted; i++) {
 		if (opts->deleted[i] >= n_pts)
@@ -880,16 +1387,55 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 	for (size_t i = 0; i < n_pts; i++)
 		if (m->flag[i] == PF_USE)
 			m->used[n++] = (uint32_t)i;
+	m->constrained = opts->boundary != NULL;
+	if (m->constrained) {
+		size_t k = 0;
+
+		if (n < 3)
+			return SURF_E_TOO_FEW;
+		ret = boundary_prepare(m, pts, n_pts, opts, n, &rep.n_outside);
+		if (ret)
+			return ret;
+		for (size_t j = 0; j < n; j++)
+			if (m->flag[m->used[j]] == PF_USE)
+				m->used[k++] = m->used[j];
+		n = k;
+	}
 	rep.n_used = n;
 	if (report)
 		*report = rep;
 	if (n < 3)
-		return n == 0 && n_pts == 0 ? SURF_E_TOO_FEW : SURF_E_TOO_FEW;
-	if (all_collinear(pts, m->used, n))
-		return SURF_E_COLLINEAR;
-
-	grid_build(m, pts, n);
+		return SURF_E_TOO_FEW;
+	if (!m->constrained) {
+		if (all_collinear(pts, m->used, n))
+			return SURF_E_COLLINEAR;
+		grid_setup(m, pts, n);
+	}
+	grid_fill(m, pts, n);
 	memset(m->status, ST_NOT_CONN, n);
+	if (m->constrained) {
+		/* the polygon in internal indices, its points Boundary points,
+		 * its segments (some now split) indexed again */
+		for (uint32_t pos = 0; pos < n; pos++)
+			m->inv[m->orig[pos]] = pos;
+		for (size_t i = 0; i < m->n_poly; i++) {
+			m->poly[i] = m->inv[m->poly[i]];
+			m->status[m->poly[i]] = ST_BOUND;
+		}
+		for (size_t i = 0; i < m->n_poly; i++) {
+			const double *a = m->xy + 2 * (size_t)m->poly[i];
+			const double *b =
+				m->xy + 2 * (size_t)m->poly[(i + 1) % m->n_poly];
+
+			memcpy(m->segxy + 4 * i, a, 2 * sizeof(double));
+			memcpy(m->segxy + 4 * i + 2, b, 2 * sizeof(double));
+		}
+		ret = seg_grid_build(m, m->n_poly);
+		if (ret)
+			return ret;
+		memset(m->seg_stamp, 0, m->n_poly * sizeof(*m->seg_stamp));
+		m->stamp = 0;
+	}
 	m->tris = tris;
 	m->cap = cap;
 	m->bound = surf_mclain_bound(n);
@@ -908,7 +1454,7 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 		for (int k = 0; k < 3; k++)
 			tris[t].v[k] = m->orig[tris[t].v[k]];
 	*n_tris = m->n_tris;
-	rep.n_hull = m->bound_lines;
+	rep.n_hull = m->constrained ? m->n_poly : m->bound_lines;
 	if (report)
 		*report = rep;
 	m->tris = NULL;
