@@ -42,7 +42,7 @@ void rec_opts_default(rec_opts *o)
 	o->min_noise = 0.5;
 	o->min_area = 3;
 	o->max_area = 2500;
-	o->max_elongation = 2.0;
+	o->max_elongation = 3.0;
 	o->max_sigma_ratio = 2.5;
 	o->marker_ratio = 1.8;
 	o->depth_min = 800;

@@ -188,8 +188,8 @@ int test_scan_main(int argc, char **argv)
 	}
 	ret = rec_session_run(s, &dots, &amb, &res, err, sizeof(err));
 	if (ret) {
-		fprintf(stderr, "scan: %s: %s: %s\n", dir, rec_strerror(ret), err);
-		return 1;
+		fprintf(stderr, "FAIL: %s: %s: %s\n", dir, rec_strerror(ret), err);
+		fail = 1;
 	}
 	{
 		long *match = calloc(res.n_dots + 1, sizeof(long));
