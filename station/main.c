@@ -8,6 +8,7 @@ const char *st_progname = "station";
 
 /* Keep in the order `station --help` shows them. */
 static const st_command commands[] = {
+	{ "calibrate", "calibrate the camera (chessboard) or the whole station (capture dir)", st_cmd_calibrate },
 	{ "reconstruct", "dots to 3-D points: detect, label, triangulate, keep the subject", st_cmd_reconstruct },
 	{ "boundary", "generate the boundary of a point set (thesis 3.5.3)", st_cmd_boundary },
 	{ "triangulate", "McLain triangulation under the boundary", st_cmd_triangulate },

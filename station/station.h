@@ -31,6 +31,7 @@ typedef struct st_command {
 } st_command;
 
 /* The subcommands, each in its own cmd_*.c file. */
+int st_cmd_calibrate(int argc, char **argv);
 int st_cmd_reconstruct(int argc, char **argv);
 int st_cmd_boundary(int argc, char **argv);
 int st_cmd_triangulate(int argc, char **argv);
