@@ -35,6 +35,8 @@ view_snapshot)
 	expect 0 "$station" view back --snapshot asym.png --color asymmetry
 	[ "$(png_size asym.png)" = "750x800" ] || fail "sized to the data: $(png_size asym.png)"
 	cmp -s shot.png asym.png && fail "two views gave one picture"
+	expect 4 "$station" view back --snapshot no/such/dir/x.png
+	grep -q "no/such/dir/x.png" err.txt || fail "the output is not named"
 	;;
 view_bad_input)
 	expect 3 "$station" view back --surface bad.surface --snapshot x.png
@@ -48,7 +50,6 @@ view_bad_input)
 	grep -q "lattice.surface" err.txt || fail "the missing surface is not named"
 	expect 2 "$station" view back --size 10 --snapshot x.png
 	expect 2 "$station" view back --color rainbow
-	expect 4 "$station" view back --snapshot no/such/dir/x.png
 	;;
 view_no_display)
 	expect 5 env -u DISPLAY -u WAYLAND_DISPLAY "$station" view back
