@@ -175,14 +175,19 @@ static void reverse(uint32_t *seq, size_t i, size_t j)
 	}
 }
 
-/* -1 outside, 0 on the boundary, 1 inside (crossing number, exact). */
-static int classify(const surf_point *p, const uint32_t *seq, size_t h,
-		    uint32_t q)
+/*
+ * -1 outside, 0 on the boundary, 1 inside (crossing number, exact), over
+ * the edges `list` of the polygon seq (all edges if list is NULL): every
+ * edge that spans the height of q must be in the list.
+ */
+static int classify_edges(const surf_point *p, const uint32_t *seq, size_t h,
+			  const uint32_t *list, size_t n_list, uint32_t q)
 {
 	int in = 0;
-	size_t i;
+	size_t k;
 
-	for (i = 0; i < h; i++) {
+	for (k = 0; k < n_list; k++) {
+		size_t i = list ? list[k] : k;
 		uint32_t a = seq[i], b = seq[(i + 1) % h];
 		int up;
 
@@ -207,6 +212,97 @@ static int classify(const surf_point *p, const uint32_t *seq, size_t h,
 		}
 	}
 	return in ? 1 : -1;
+}
+
+static int classify(const surf_point *p, const uint32_t *seq, size_t h,
+		    uint32_t q)
+{
+	return classify_edges(p, seq, h, NULL, h, q);
+}
+
+/* Horizontal slabs of the polygon's edges, for classifying many points. */
+typedef struct bnd_slabs {
+	double y0, y1, dy;
+	size_t ns;
+	size_t *start; /* ns + 1 */
+	uint32_t *edge;
+} bnd_slabs;
+
+static size_t slab_of(const bnd_slabs *sl, double y)
+{
+	double s = floor((y - sl->y0) / sl->dy);
+
+	return (size_t)fmax(0, fmin(s, (double)sl->ns - 1));
+}
+
+static int slabs_build(bnd_slabs *sl, const surf_point *p, const uint32_t *seq,
+		       size_t h)
+{
+	size_t k, total = 0, *fill;
+
+	memset(sl, 0, sizeof(*sl));
+	sl->y0 = INFINITY;
+	sl->y1 = -INFINITY;
+	for (k = 0; k < h; k++) {
+		sl->y0 = fmin(sl->y0, p[seq[k]].y);
+		sl->y1 = fmax(sl->y1, p[seq[k]].y);
+	}
+	sl->ns = h;
+	sl->dy = (sl->y1 - sl->y0) / (double)sl->ns;
+	if (!(sl->dy > 0))
+		sl->dy = 1;
+	sl->start = calloc(sl->ns + 1, sizeof(*sl->start));
+	if (!sl->start)
+		return -ENOMEM;
+	for (k = 0; k < h; k++) {
+		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
+		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb));
+
+		total += s1 - s0 + 1;
+	}
+	for (k = 0; k < h; k++) {
+		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
+		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb)), s;
+
+		for (s = s0; s <= s1; s++)
+			sl->start[s + 1]++;
+	}
+	for (k = 0; k < sl->ns; k++)
+		sl->start[k + 1] += sl->start[k];
+	sl->edge = malloc((total ? total : 1) * sizeof(*sl->edge));
+	fill = malloc(sl->ns * sizeof(*fill));
+	if (!sl->edge || !fill) {
+		free(fill);
+		return -ENOMEM;
+	}
+	memcpy(fill, sl->start, sl->ns * sizeof(*fill));
+	for (k = 0; k < h; k++) {
+		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
+		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb)), s;
+
+		for (s = s0; s <= s1; s++)
+			sl->edge[fill[s]++] = (uint32_t)k;
+	}
+	free(fill);
+	return 0;
+}
+
+static void slabs_free(bnd_slabs *sl)
+{
+	free(sl->start);
+	free(sl->edge);
+}
+
+static int slabs_classify(const bnd_slabs *sl, const surf_point *p,
+			  const uint32_t *seq, size_t h, uint32_t q)
+{
+	size_t s;
+
+	if (p[q].y < sl->y0 || p[q].y > sl->y1)
+		return -1;
+	s = slab_of(sl, p[q].y);
+	return classify_edges(p, seq, h, sl->edge + sl->start[s],
+			      sl->start[s + 1] - sl->start[s], q);
 }
 
 /* ------------------------------------------------------- bucket index */
@@ -808,11 +904,22 @@ static long enclose(bnd_ctx *c)
 		rc = -ENOMEM;
 		goto done;
 	}
-	for (k = 0; k < c->n_act; k++) {
-		uint32_t q = c->act[k];
+	{
+		bnd_slabs sl;
 
-		if (!c->vertex[q] && classify(p, c->seq, c->h, q) <= 0)
-			out[n_out++] = q;
+		if (slabs_build(&sl, p, c->seq, c->h) < 0) {
+			slabs_free(&sl);
+			rc = -ENOMEM;
+			goto done;
+		}
+		for (k = 0; k < c->n_act; k++) {
+			uint32_t q = c->act[k];
+
+			if (!c->vertex[q] &&
+			    slabs_classify(&sl, p, c->seq, c->h, q) <= 0)
+				out[n_out++] = q;
+		}
+		slabs_free(&sl);
 	}
 	if (n_out == 0)
 		goto done;
@@ -867,15 +974,22 @@ done:
 	return rc;
 }
 
-/* Points strictly outside, or on the boundary without being a vertex. */
+/* Points strictly outside, or on the boundary without being a vertex
+ * (SIZE_MAX if out of memory). */
 static size_t count_loose(const bnd_ctx *c)
 {
+	bnd_slabs sl;
 	size_t k, m = 0;
 
+	if (slabs_build(&sl, c->p, c->seq, c->h) < 0) {
+		slabs_free(&sl);
+		return SIZE_MAX;
+	}
 	for (k = 0; k < c->n_act; k++)
 		if (!c->vertex[c->act[k]] &&
-		    classify(c->p, c->seq, c->h, c->act[k]) <= 0)
+		    slabs_classify(&sl, c->p, c->seq, c->h, c->act[k]) <= 0)
 			m++;
+	slabs_free(&sl);
 	return m;
 }
 
