@@ -88,9 +88,14 @@ int st_stage_boundary(const char *points, const char *out,
 	    (method == ST_BOUNDARY_AUTO && st_file_exists(labels_path))) {
 		int e;
 
+		size_t k;
+
 		rc = st_file_load_labels(labels_path, n, &labels);
 		if (rc)
 			goto out;
+		/* deleted points are no part of the lattice */
+		for (k = 0; k < n_del; k++)
+			labels[2 * dl[k]] = labels[2 * dl[k] + 1] = -1;
 		t0 = st_file_now_ms();
 		e = surf_boundary_from_labels(pts, labels, n, idx,
 					      surf_boundary_bound(n), &h);

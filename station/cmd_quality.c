@@ -71,13 +71,25 @@ int st_cmd_quality(int argc, char **argv)
 		rc = ST_EXIT_INPUT;
 		goto out;
 	}
-	if (json)
-		printf("{\"surface\": \"%s\", \"points\": %zu, \"triangles\": %zu, "
+	if (json) {
+		const char *ch;
+
+		/* the path as a JSON string */
+		printf("{\"surface\": \"");
+		for (ch = s_path; *ch; ch++) {
+			if (*ch == '"' || *ch == '\\')
+				printf("\\%c", *ch);
+			else if ((unsigned char)*ch < 0x20)
+				printf("\\u%04x", (unsigned char)*ch);
+			else
+				putchar(*ch);
+		}
+		printf("\", \"points\": %zu, \"triangles\": %zu, "
 		       "\"angle_ratio_2d\": %.6f, \"angle_ratio_3d\": %.6f, "
 		       "\"area_2d_mm2\": %.3f, \"area_3d_mm2\": %.3f}\n",
-		       s_path, n, q.n_tris, q.angle_ratio_2d, q.angle_ratio_3d,
+		       n, q.n_tris, q.angle_ratio_2d, q.angle_ratio_3d,
 		       q.area_2d, q.area_3d);
-	else
+	} else {
 		printf("%s: %zu triangles over %zu points\n"
 		       "  mean smallest/largest angle, x-y plane: %.4f\n"
 		       "  mean smallest/largest angle, 3-D:       %.4f\n"
@@ -85,6 +97,7 @@ int st_cmd_quality(int argc, char **argv)
 		       "  area, 3-D:       %.1f mm^2\n",
 		       s_path, q.n_tris, n, q.angle_ratio_2d, q.angle_ratio_3d,
 		       q.area_2d, q.area_3d);
+	}
 	rc = ST_EXIT_OK;
 out:
 	free(pts);

@@ -50,6 +50,17 @@ model_final_bound)
 	grep -q "using the technician's A.final_bound" out.txt || fail "final_bound not used"
 	"$check" A A.surface A.final_bound A.ply || fail "model invalid"
 	;;
+deleted)
+	# a point the technician deleted takes no part
+	d=$(awk '$1 == 20 && $2 == 24 { print NR - 1 }' A.labels)
+	[ -n "$d" ] || fail "no dot (20, 24) in the fixture"
+	echo "$d" > A.delete_point
+	run 0 "$station" model A
+	grep -q "1 deleted" out.txt || fail "deletion not reported"
+	awk -v d="$d" '$1 == d || $2 == d || $3 == d { found = 1 } END { exit !found }' A.surface &&
+		fail "deleted point $d is in a triangle"
+	"$check" A A.surface A.boundary A.ply || fail "model invalid"
+	;;
 thesis)
 	run 0 "$station" boundary A --thesis
 	grep -q "thesis 3.5.3 method, grid 34x39" out.txt || fail "default grid not 34x39 for 1,896 points"
