@@ -395,6 +395,86 @@ static double incircle_exact(const double *pa, const double *pb,
 	return fin[flen - 1];
 }
 
+/*
+ * Between the expansion stage and the exact one: the determinant in
+ * double-double arithmetic (about 106 bits) from the exact differences.
+ * With u = 2^-53, a product errs by at most 8 u^2 |a b|, a sum by 4 u^2
+ * (|a| + |b|); through lifts, cross products, their products and the sum
+ * the error is at most 40 u^2 (< 2^-100) times the permanent, and the
+ * bound used is 2^-96 times it (the permanent as the filter computed it).
+ * Away from underflow (permanent > 1e-200) and overflow only. Decides nearly all
+ * inputs with inexact differences (near-duplicates, 1-ulp offsets) at a
+ * small fraction of the exact stage's cost.
+ */
+typedef struct dd {
+	double hi, lo;
+} dd;
+
+static inline dd dd_renorm(double s, double e)
+{
+	dd r;
+
+	two_sum(s, e, &r.hi, &r.lo);
+	return r;
+}
+
+static inline dd dd_diff(double a, double b)
+{
+	dd r;
+
+	two_diff(a, b, &r.hi, &r.lo);
+	return r;
+}
+
+static inline dd dd_mul(dd a, dd b)
+{
+	double p, e;
+
+	two_product(a.hi, b.hi, &p, &e);
+	e += a.hi * b.lo + a.lo * b.hi;
+	return dd_renorm(p, e);
+}
+
+static inline dd dd_add(dd a, dd b)
+{
+	double s, e, t, f;
+	dd r;
+
+	two_sum(a.hi, b.hi, &s, &e);
+	two_sum(a.lo, b.lo, &t, &f);
+	e += t;
+	r = dd_renorm(s, e);
+	return dd_renorm(r.hi, r.lo + f);
+}
+
+static inline dd dd_sub(dd a, dd b)
+{
+	b.hi = -b.hi;
+	b.lo = -b.lo;
+	return dd_add(a, b);
+}
+
+static double incircle_dd(const double *pa, const double *pb,
+			  const double *pc, const double *pd)
+{
+	dd adx = dd_diff(pa[0], pd[0]), ady = dd_diff(pa[1], pd[1]);
+	dd bdx = dd_diff(pb[0], pd[0]), bdy = dd_diff(pb[1], pd[1]);
+	dd cdx = dd_diff(pc[0], pd[0]), cdy = dd_diff(pc[1], pd[1]);
+	dd al = dd_add(dd_mul(adx, adx), dd_mul(ady, ady));
+	dd bl = dd_add(dd_mul(bdx, bdx), dd_mul(bdy, bdy));
+	dd cl = dd_add(dd_mul(cdx, cdx), dd_mul(cdy, cdy));
+	dd bc = dd_sub(dd_mul(bdx, cdy), dd_mul(cdx, bdy));
+	dd ca = dd_sub(dd_mul(cdx, ady), dd_mul(adx, cdy));
+	dd ab = dd_sub(dd_mul(adx, bdy), dd_mul(bdx, ady));
+	dd det;
+
+	/* an overflowing lift: undecided here (the exact stage decides) */
+	if (!(al.hi < 1e300 && bl.hi < 1e300 && cl.hi < 1e300))
+		return 0.0;
+	det = dd_add(dd_add(dd_mul(al, bc), dd_mul(bl, ca)), dd_mul(cl, ab));
+	return isfinite(det.hi) ? det.hi : 0.0;
+}
+
 static double incircle_adapt(const double *pa, const double *pb,
 			     const double *pc, const double *pd,
 			     double permanent)
@@ -461,6 +541,13 @@ static double incircle_adapt(const double *pa, const double *pb,
 	    two_diff_tail(pc[1], pd[1], cdy) == 0.0)
 		return fin[fl - 1];
 
+	/* double-double, away from underflow and overflow */
+	if (permanent > 1e-200 && permanent < 1e200) {
+		double d2 = incircle_dd(pa, pb, pc, pd);
+
+		if (d2 > 0x1p-96 * permanent || -d2 > 0x1p-96 * permanent)
+			return d2;
+	}
 	return incircle_exact(pa, pb, pc, pd);
 }
 

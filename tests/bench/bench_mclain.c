@@ -1,9 +1,15 @@
 /*
- * Our side of the McLain benchmark: bench_mclain KIND N REPS
- * prints "triangles best_seconds" (triangulation alone, workspace reused).
+ * Our side of the McLain benchmark, and the input generator for all peers.
+ *   bench_mclain gen uniform|lattice|back N FILE   write the input
+ *   bench_mclain FILE REPS                         triangulate
+ * The file format is the robustness sets' (little-endian uint64 n, then n
+ * pairs of float64). Prints "triangles best_seconds": the best of REPS
+ * triangulations (workspace allocated once, outside the timing).
  */
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "surface/surface.h"
@@ -17,25 +23,57 @@ static double now(void)
 	return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+static int gen(const char *kind, size_t n, const char *path)
+{
+	double *xy = malloc(2 * n * sizeof(*xy) + 16);
+	uint64_t n64;
+	FILE *f;
+
+	if (!xy)
+		return 1;
+	n64 = bench_make(kind, n, xy);
+	f = fopen(path, "wb");
+	if (!f || fwrite(&n64, 8, 1, f) != 1 ||
+	    fwrite(xy, sizeof(double), 2 * n64, f) != 2 * n64 || fclose(f)) {
+		perror(path);
+		return 1;
+	}
+	free(xy);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
-	size_t n, nt = 0;
+	uint64_t n;
+	size_t nt = 0;
 	int reps;
 	double *xy, best = 1e30;
 	surf_point *p;
 	surf_tri *t;
 	surf_mclain *m;
+	FILE *f;
 
-	if (argc != 4) {
-		fprintf(stderr, "usage: %s uniform|lattice|back N REPS\n", argv[0]);
+	if (argc == 5 && !strcmp(argv[1], "gen"))
+		return gen(argv[2], strtoul(argv[3], NULL, 10), argv[4]);
+	if (argc != 3) {
+		fprintf(stderr, "usage: %s gen KIND N FILE | %s FILE REPS\n",
+			argv[0], argv[0]);
 		return 2;
 	}
-	n = strtoul(argv[2], NULL, 10);
-	reps = atoi(argv[3]);
+	reps = atoi(argv[2]);
+	f = fopen(argv[1], "rb");
+	if (!f || fread(&n, 8, 1, f) != 1) {
+		perror(argv[1]);
+		return 1;
+	}
 	xy = malloc(2 * n * sizeof(*xy) + 16);
-	n = bench_make(argv[1], n, xy);
-	p = malloc(n * sizeof(*p));
-	t = malloc(surf_mclain_bound(n) * sizeof(*t));
+	p = malloc(n * sizeof(*p) + 16);
+	t = malloc(surf_mclain_bound(n) * sizeof(*t) + 16);
+	if (!xy || !p || !t || fread(xy, sizeof(double), 2 * n, f) != 2 * n) {
+		fprintf(stderr, "%s: short file\n", argv[1]);
+		return 1;
+	}
+	fclose(f);
 	for (size_t i = 0; i < n; i++)
 		p[i] = (surf_point){ xy[2 * i], xy[2 * i + 1], 0 };
 	if (surf_mclain_new(n, &m)) {

@@ -1,0 +1,129 @@
+#!/bin/sh
+# McLain benchmark: our triangulation against CGAL's Delaunay_triangulation_2,
+# Qhull (qdelaunay via libqhull_r) and delaunator (npm, under node), on the
+# same inputs in the same run. Not a test: it prints a table.
+#
+#   tests/bench/mclain.sh [--quick]
+#
+# Installs the peers if missing (apt-get install -y libcgal-dev libqhull-dev
+# nodejs npm; npm install delaunator into a temporary directory), builds the
+# drivers in tests/bench/ with -O2, then for each input (uniform and
+# jittered lattice, n = 2k, 20k, 200k, 1M, plus the 2,000-point back):
+#   tri ms    best of REPS triangulations inside the process
+#   proc ms   the whole process (start, read the input, one triangulation,
+#             exit), measured outside
+#   ns/pt     tri time per point
+# and checks that every peer reports the same triangle count.
+# --quick: n = 2k and 20k only.
+set -eu
+
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+work=$(mktemp -d "${TMPDIR:-/tmp}/mclain-bench.XXXXXX")
+trap 'rm -rf "$work"' EXIT INT TERM
+
+sizes="2000 20000 200000 1000000"
+[ "${1:-}" = "--quick" ] && sizes="2000 20000"
+
+# ---- peers
+missing=""
+[ -f /usr/include/CGAL/Delaunay_triangulation_2.h ] || missing="$missing libcgal-dev"
+[ -f /usr/include/libqhull_r/libqhull_r.h ] || missing="$missing libqhull-dev"
+command -v node >/dev/null 2>&1 || missing="$missing nodejs"
+command -v npm >/dev/null 2>&1 || missing="$missing npm"
+if [ -n "$missing" ]; then
+	echo "installing:$missing" >&2
+	if [ "$(id -u)" -eq 0 ]; then
+		apt-get install -y $missing >&2
+	else
+		sudo apt-get install -y $missing >&2
+	fi
+fi
+echo "npm install delaunator (in $work)" >&2
+(cd "$work" && npm install --silent --no-audit --no-fund delaunator >&2)
+# the UMD build works with require() whatever the package's module type
+dl_ver=$(node -e "console.log(require('$work/node_modules/delaunator/package.json').version)")
+
+# ---- build
+cc=${CC:-cc}
+cxx=${CXX:-c++}
+$cc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I"$root" \
+	-I"$here" "$here/bench_mclain.c" "$root/surface/predicates.c" \
+	"$root/surface/mclain.c" "$root/surface/dups.c" \
+	"$root/surface/errors.c" -lm -o "$work/mclain"
+$cxx -std=c++17 -O2 -DNDEBUG "$here/bench_cgal.cpp" -o "$work/cgal" -lgmp -lmpfr
+$cc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L "$here/bench_qhull.c" \
+	-o "$work/qhull" -lqhull_r -lm
+
+# ---- run
+ms() { awk -v s="$1" 'BEGIN { printf "%.3f", s * 1000 }'; }
+now_ns() { date +%s%N; }
+
+peers="mclain cgal qhull delaunator"
+runp() { # peer file reps
+	case $1 in
+	delaunator) DELAUNATOR_DIR="$work" node "$here/bench_delaunator.js" "$2" "$3" ;;
+	*) "$work/$1" "$2" "$3" ;;
+	esac
+}
+
+echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(uname -m)"
+echo "peers: CGAL $(dpkg-query -W -f '${Version}' libcgal-dev 2>/dev/null || echo ?)," \
+	"Qhull $(dpkg-query -W -f '${Version}' libqhull-dev 2>/dev/null || echo ?)," \
+	"delaunator $dl_ver (node $(node --version))"
+printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' input n peer triangles \
+	"tri ms" "proc ms" "ns/pt" "vs fastest peer"
+
+bench_one() { # kind n
+	kind=$1
+	n=$2
+	f="$work/$kind-$n.bin"
+	"$work/mclain" gen "$kind" "$n" "$f"
+	reps=5
+	[ "$n" -ge 200000 ] && reps=3
+	[ "$n" -ge 1000000 ] && reps=2
+	counts=""
+	best_peer=""
+	res=""
+	for p in $peers; do
+		out=$(runp "$p" "$f" "$reps")
+		t0=$(now_ns)
+		runp "$p" "$f" 1 >/dev/null
+		t1=$(now_ns)
+		tris=${out% *}
+		sec=${out#* }
+		proc=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e6 }')
+		res="$res$p $tris $sec $proc
+"
+		counts="$counts $tris"
+		if [ "$p" != mclain ]; then
+			if [ -z "$best_peer" ] || awk -v a="$sec" -v b="$best_peer" 'BEGIN { exit !(a < b) }'; then
+				best_peer=$sec
+			fi
+		fi
+	done
+	echo "$res" | while read -r p tris sec proc; do
+		[ -n "$p" ] || continue
+		ratio=$(awk -v a="$sec" -v b="$best_peer" 'BEGIN { printf "%.2f", a / b }')
+		nspt=$(awk -v a="$sec" -v n="$n" 'BEGIN { printf "%.0f", a * 1e9 / n }')
+		printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' "$kind" "$n" "$p" \
+			"$tris" "$(ms "$sec")" "$proc" "$nspt" "$ratio"
+	done
+	first=$(echo $counts | cut -d' ' -f1)
+	for c in $counts; do
+		if [ "$c" != "$first" ]; then
+			echo "  COUNT MISMATCH on $kind $n:$counts" >&2
+			mismatch=1
+		fi
+	done
+}
+
+mismatch=0
+bench_one back 2000
+for kind in uniform lattice; do
+	for n in $sizes; do
+		bench_one "$kind" "$n"
+	done
+done
+[ "$mismatch" = 0 ] && echo "triangle counts: equal across peers" ||
+	echo "triangle counts: MISMATCH (see above)"
