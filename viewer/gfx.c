@@ -467,8 +467,8 @@ static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 			float y = y0 + (float)(d / range) * (y1 - y0);
 
 			fmt_mm(buf, sizeof(buf), d, range, 0);
-			ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
-			ovl_text(g, x1 + 8, y - 7, 2, buf, white);
+			ovl_quad(g, x1 - 6, y - 1, x1, y + 1, white);
+			ovl_text(g, x1 + 6, y - 7, 2, buf, white);
 		}
 	} else {
 		for (i = 0; i <= 4; i++) {
@@ -476,8 +476,8 @@ static void draw_color_bar(vw_gfx *g, const vw_scene *s, const vw_view *v,
 			float y = y0 + (float)t * (y1 - y0);
 
 			fmt_mm(buf, sizeof(buf), val, hi - lo, 1);
-			ovl_quad(g, x1, y - 1, x1 + 4, y + 1, white);
-			ovl_text(g, x1 + 8, y - 7, 2, buf, white);
+			ovl_quad(g, x1 - 6, y - 1, x1, y + 1, white);
+			ovl_text(g, x1 + 6, y - 7, 2, buf, white);
 		}
 	}
 	ovl_text(g, x0 - 6, y0 - 40, 2,
