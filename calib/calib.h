@@ -214,6 +214,163 @@ int calib_dot_epipolar(const calib_station *st, int row, int col,
 int calib_ray_plane(const double o[3], const double d[3], const double n[3],
 		    double c, double x[3]);
 
+/* ---- Estimation (calib/camera.c, calib/station.c) --------------------- */
+
+struct cvw_image;
+
+/*
+ * A chessboard: cols x rows inner corners, square_mm apart. Board
+ * coordinates: origin at the first inner corner in findChessboardCorners
+ * order, x along a row of `cols` corners, y to the next row, z = 0, mm.
+ */
+typedef struct calib_board {
+	int cols, rows;
+	double square_mm;
+} calib_board;
+
+/* Flags of calib_camera_estimate. */
+enum calib_camera_flag {
+	CALIB_FIX_ASPECT = 1 << 0,     /* fx = fy (OpenCV's CALIB_FIX_ASPECT_RATIO, ratio 1) */
+	CALIB_ZERO_TANGENT = 1 << 1,
+	CALIB_FIX_K3 = 1 << 2,
+	CALIB_FIX_PRINCIPAL = 1 << 3,  /* at the image centre */
+};
+
+/*
+ * Finds the board's inner corners in img, refined to sub-pixel (OpenCV's
+ * sample conventions): 2 * cols * rows doubles into corners. Returns 0 or
+ * CALIB_E_BOARD (with a message).
+ */
+int calib_board_find(const struct cvw_image *img, const calib_board *board,
+		     double *corners, char *err, size_t err_len);
+
+/* The result of a camera calibration. Free with calib_camera_result_free. */
+typedef struct calib_camera_result {
+	calib_camera camera;
+	double rms_px;        /* over all corners of all views */
+	size_t n_views;
+	double *view_rms_px;  /* per view, n_views (owned) */
+	double *rvecs;        /* board -> camera, Rodrigues, 3 per view (owned) */
+	double *tvecs;        /* mm, 3 per view (owned) */
+	int *outlier;         /* 1: view RMS > 3 x the median view RMS (owned) */
+	size_t n_outliers;
+	int flags;            /* calib_camera_flag */
+} calib_camera_result;
+
+/*
+ * Camera intrinsics from n_views views of the board: corners holds 2 *
+ * cols * rows doubles per view (calib_board_find's order), all views
+ * width x height. Needs n_views >= 3.
+ */
+int calib_camera_estimate(const calib_board *board, size_t n_views,
+			  const double *corners, int width, int height,
+			  int flags, calib_camera_result *out, char *err,
+			  size_t err_len);
+void calib_camera_result_free(calib_camera_result *res);
+/*
+ * The camera-only calibration file in the layout of OpenCV's calibration
+ * sample (nframes, image_width, image_height, board_width, board_height,
+ * square_size, [aspectRatio], flags (OpenCV's), camera_matrix,
+ * distortion_coefficients, avg_reprojection_error,
+ * per_view_reprojection_errors, extrinsic_parameters) plus
+ * `outlier_views`. `view_names` (n_views strings, may be NULL) go into a
+ * comment. Malloc'd text, caller frees.
+ */
+int calib_camera_result_format(const calib_camera_result *res,
+			       const calib_board *board,
+			       const char *const *view_names, char **text,
+			       size_t *len, char *err, size_t err_len);
+
+/*
+ * The description of a station calibration capture (capture.json; the
+ * caller parses it): the image, the board with its plain area where the
+ * projector's dots are measured, the projector's grid and marker.
+ */
+typedef struct calib_capture_desc {
+	int width, height, bit_depth;
+	calib_board board;
+	double board_size_mm[2];
+	double plain_area_mm[4];     /* x0 y0 x1 y1, board coordinates */
+	int proj_rows, proj_cols;
+	int marker_row, marker_col;
+	char marker_kind[32];        /* informative; the marker is found as the
+				      * blob of largest integrated intensity */
+} calib_capture_desc;
+
+/* A detected image blob (a projected dot). */
+typedef struct calib_blob {
+	double u, v;     /* intensity-weighted centroid, px */
+	double area;     /* pixels above threshold */
+	double sum;      /* integrated intensity above the background */
+	double peak;
+} calib_blob;
+
+/*
+ * The measurements of one pose, made from its two frames (no model
+ * needed): the board's corners (found = 0 if the board was not found) and
+ * the blobs of `dots - board`. Free with calib_pose_obs_free.
+ */
+typedef struct calib_pose_obs {
+	int found;
+	double *corners;     /* 2 * cols * rows (owned) */
+	calib_blob *blobs;   /* owned */
+	size_t n_blobs;
+	char name[64];       /* for messages, e.g. "pose03" */
+} calib_pose_obs;
+
+/*
+ * Measures one pose: both images must be desc->width x desc->height
+ * (CALIB_E_SIZE otherwise) with the same depth. A pose without a board is
+ * not an error (found = 0, reason in err); other errors are.
+ */
+int calib_pose_measure(const calib_capture_desc *desc,
+		       const struct cvw_image *board,
+		       const struct cvw_image *dots, const char *name,
+		       calib_pose_obs *out, char *err, size_t err_len);
+void calib_pose_obs_free(calib_pose_obs *obs);
+
+/* Per-pose outcome of calib_station_estimate. */
+typedef struct calib_pose_report {
+	int used;              /* board found and dots labelled */
+	int held_out;          /* the pose kept out of the projector fit */
+	double board_rms_px;   /* camera reprojection RMS of this pose */
+	double depth_mm;       /* camera z of the board's plain-area centre */
+	double tilt_deg;       /* board normal vs optical axis */
+	size_t n_blobs, n_on_plain, n_labelled;
+	double proj_rms;       /* projector reprojection RMS of its dots (grid units) */
+} calib_pose_report;
+
+typedef struct calib_station_report {
+	size_t n_poses;
+	calib_pose_report *pose;   /* n_poses (owned) */
+	int held_out;              /* pose index, -1 if none */
+	size_t n_rays_valid;
+	double dot_pitch_px;       /* median dot spacing in the camera image */
+	double depth_min_mm, depth_max_mm, tilt_max_deg;
+	int n_warnings;
+	char warnings[1024];       /* one per line */
+} calib_station_report;
+void calib_station_report_free(calib_station_report *rep);
+
+/* Progress callback: one line of text (no newline). */
+typedef void (*calib_progress_fn)(void *ctx, const char *line);
+
+/*
+ * The whole station from the measured poses: camera intrinsics from the
+ * boards, each pose's board plane, the dots' 3-D points (camera ray meets
+ * board plane) labelled (row, col) from the marker by grid-neighbour
+ * walking, the projector as an inverse camera (intrinsics, distortion,
+ * pose relative to the camera), the per-dot ray table, the default
+ * station frame, the figures, and a hold-out evaluation (one pose out of
+ * the projector fit; the final model uses all poses). *out and *rep are
+ * the caller's to free. progress may be NULL.
+ */
+int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
+			   const calib_pose_obs *obs, int camera_flags,
+			   calib_progress_fn progress, void *ctx,
+			   calib_station *out, calib_station_report *rep,
+			   char *err, size_t err_len);
+
 #ifdef __cplusplus
 }
 #endif

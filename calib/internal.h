@@ -34,4 +34,10 @@ void model_project(const double K[9], const double dist[5], const double x[3],
 void model_unproject(const double K[9], const double dist[5], double u,
 		     double v, double xy[2]);
 
+
+
+/* Median of n doubles (copies). */
+double calib_median(const double *v, size_t n);
+/* The board's inner corners in board coordinates, 3 per corner, findChessboardCorners order. */
+void calib_board_points(const calib_board *board, double *obj);
 #endif /* CALIB_INTERNAL_H */

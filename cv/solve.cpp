@@ -66,7 +66,7 @@ extern "C" int cvw_chessboard_find(const cvw_image *img, int cols, int rows,
 		cv::cornerSubPix(g, pts, cv::Size(win, win), cv::Size(-1, -1),
 				 cv::TermCriteria(cv::TermCriteria::EPS +
 							  cv::TermCriteria::COUNT,
-						  30, 0.0001));
+						  30, 0.1));
 		for (size_t i = 0; i < pts.size(); i++) {
 			corners[2 * i] = pts[i].x;
 			corners[2 * i + 1] = pts[i].y;
