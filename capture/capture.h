@@ -209,6 +209,8 @@ typedef struct cap_camera_config {
 	const cap_clock *clock;        /* NULL = cap_clock_monotonic() */
 	cap_projector *projector;      /* decides dot vs ambient; NULL = always ambient */
 	cap_replay_fault fault;
+	int replay_eof_only;           /* report no exposure start, as V4L2
+					* devices with end-of-frame timestamps */
 } cap_camera_config;
 
 typedef struct cap_camera cap_camera;
@@ -227,7 +229,9 @@ typedef struct cap_frame {
 	uint32_t fourcc;           /* source format (V4L2 fourcc code) */
 	uint64_t sequence;         /* driver sequence number (gaps = drops) */
 	int64_t timestamp_ns;      /* buffer timestamp, CLOCK_MONOTONIC */
-	int64_t exposure_start_ns; /* -1 if the device does not tell */
+	int64_t exposure_start_ns; /* -1 if the device does not tell (V4L2
+				    * end-of-frame timestamps: the readout
+				    * time is unknown) */
 	int64_t exposure_ns;       /* exposure duration, -1 if unknown */
 } cap_frame;
 
@@ -259,9 +263,10 @@ int cap_camera_stop(cap_camera *cam);
 /*
  * Waits up to timeout_ms (< 0: forever) for the next frame and fills
  * *frame. Returns 0, -ETIMEDOUT, -ENODEV (device gone: close it),
- * CAP_E_FRAME (a bad frame, skipped: the next grab may succeed), -EINTR
- * only if a signal arrived and the wait should end (EINTR and EAGAIN are
- * otherwise retried inside), or another negative errno.
+ * CAP_E_FRAME (a bad frame, skipped: the next grab may succeed), or
+ * another negative errno; EINTR and EAGAIN are retried inside with the
+ * remaining time (a daemon that must react to signals at once polls
+ * cap_camera_fd with its signalfd and grabs when it is readable).
  */
 int cap_camera_grab(cap_camera *cam, int timeout_ms, cap_frame *frame);
 /* Hands the borrowed frame back early (optional). */

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -76,7 +77,8 @@ struct cap_lc {
 	std::mutex mu;
 	std::deque<Request *> done;
 	Request *held = nullptr;
-	bool running = false, acquired = false, gone = false, have_manager = false;
+	bool running = false, acquired = false, have_manager = false;
+	std::atomic<bool> gone{ false }; /* set from libcamera's thread */
 	int efd = -1;
 	cap_lc_config cfg{};
 	std::string id_str;

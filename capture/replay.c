@@ -32,6 +32,7 @@ struct cap_replay {
 	int held;
 	uint64_t n_grabs;
 	cap_replay_fault fault;
+	int eof_only;
 	int gone;
 };
 
@@ -169,7 +170,7 @@ static int replay_grab(cap_camera *cam, int timeout_ms, cap_frame *fr)
 	fr->bit_depth = cam->info.bit_depth;
 	fr->fourcc = cam->info.fourcc;
 	fr->sequence = i;
-	fr->exposure_start_ns = r->t0 + (int64_t)i * r->period;
+	fr->exposure_start_ns = r->eof_only ? -1 : r->t0 + (int64_t)i * r->period;
 	fr->exposure_ns = r->exposure;
 	fr->timestamp_ns = frame_end(r, i);
 	return 0;
@@ -259,6 +260,7 @@ int cap_replay_open(cap_camera *cam, const cap_camera_config *cfg, char *err,
 	r->clock = cfg->clock ? cfg->clock : cap_clock_monotonic();
 	r->proj = cfg->projector;
 	r->fault = cfg->fault;
+	r->eof_only = cfg->replay_eof_only;
 	r->n_bufs = cfg->n_buffers ? cfg->n_buffers : 4;
 	r->period = (int64_t)(1e9 / fps + 0.5);
 	r->exposure = cfg->exposure_us > 0 ? cfg->exposure_us * 1000 : r->period / 2;

@@ -65,8 +65,12 @@ static void finish(const struct accum *a, cvw_image *dst)
 	}
 }
 
-/* Exposure interval of a frame; the start is estimated (conservatively
- * early) from the frame period when the device does not tell. */
+/*
+ * Exposure interval of a frame. When the device does not tell the start
+ * (an end-of-frame timestamp), it is estimated conservatively early: a
+ * rolling-shutter sensor's first line began one readout (at most a
+ * frame period) plus the exposure before the end of the frame.
+ */
 static void exposure_of(const cap_camera *cam, const cap_frame *f,
 			int64_t *start, int64_t *end, int *estimated)
 {
@@ -79,7 +83,8 @@ static void exposure_of(const cap_camera *cam, const cap_frame *f,
 	}
 	int64_t period = cam->info.frame_period_ns > 0 ?
 				 cam->info.frame_period_ns : 100000000;
-	*start = f->timestamp_ns - period;
+	*start = f->timestamp_ns - period -
+		 (f->exposure_ns > 0 ? f->exposure_ns : 0);
 	*estimated = 1;
 }
 

@@ -593,8 +593,10 @@ got:
 		if ((b.flags & V4L2_BUF_FLAG_TSTAMP_SRC_MASK) ==
 		    V4L2_BUF_FLAG_TSTAMP_SRC_SOE)
 			fr->exposure_start_ns = fr->timestamp_ns;
-		else if (fr->exposure_ns > 0)
-			fr->exposure_start_ns = fr->timestamp_ns - fr->exposure_ns;
+		/* End of frame: the first line's exposure began a readout
+		 * time plus the exposure earlier, and the readout time is
+		 * unknown: leave the start unknown (the sequence estimates it
+		 * conservatively). */
 	} else {
 		/* Not CLOCK_MONOTONIC (e.g. a copied timestamp from an output
 		 * device): stamp it at dequeue time, and know no exposure. */

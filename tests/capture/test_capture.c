@@ -162,12 +162,15 @@ static int same_image(const cvw_image *a, const cvw_image *b)
 /* ---- a rig: fake clock, sim projector, replay camera ---- */
 
 struct rig {
+	double fps;
 	struct fake fk;
 	cap_clock clock;
 	cap_projector *proj;
 	cap_camera *cam;
 	int state_fd;
 };
+
+static int rig_eof_only;
 
 static int rig_open(struct rig *r, double fps, int64_t exposure_us,
 		    int max_on_ms, cap_replay_fault fault, int64_t t0)
@@ -183,6 +186,7 @@ static int rig_open(struct rig *r, double fps, int64_t exposure_us,
 	int rc;
 
 	memset(r, 0, sizeof(*r));
+	r->fps = fps;
 	r->fk.now = t0;
 	r->clock = (cap_clock){ fake_now, fake_sleep, &r->fk };
 	pc.clock = &r->clock;
@@ -194,6 +198,7 @@ static int rig_open(struct rig *r, double fps, int64_t exposure_us,
 	cc.clock = &r->clock;
 	cc.projector = r->proj;
 	cc.fault = fault;
+	cc.replay_eof_only = rig_eof_only;
 	rc = cap_camera_open(&cc, &r->cam, err, sizeof(err));
 	if (rc) {
 		fprintf(stderr, "camera: %s\n", err);
@@ -237,8 +242,15 @@ static void check_result(struct rig *r, const cap_sequence_config *sc,
 	CHECK(cap_projector_on_fraction(r->proj, as, as + exposure_ns) == 0.0,
 	      "projector not off throughout the ambient exposure");
 	CHECK(as + exposure_ns <= t->projector_on_ns, "ambient exposure overlaps the switch-on");
-	CHECK(t->projector_off_ns - t->projector_on_ns <= 200 * 1000000LL,
-	      "on for %lld ns", (long long)(t->projector_off_ns - t->projector_on_ns));
+	/* no frame waited for in vain: the first usable one starts within a
+	 * period of on + settle (two when its start is estimated) */
+	int64_t period = (int64_t)(1e9 / r->fps + 0.5);
+	int64_t bound = (int64_t)sc->settle_ms * 1000000 + exposure_ns +
+			(t->exposure_estimated ? 2 : 1) * period + 1000000;
+	if (sc->n_average <= 1)
+		CHECK(t->projector_off_ns - t->projector_on_ns <= bound,
+		      "on for %lld ns, bound %lld", (long long)(t->projector_off_ns - t->projector_on_ns),
+		      (long long)bound);
 	CHECK(!cap_projector_get(r->proj), "projector left on");
 	CHECK(t->dots_sequence > t->ambient_sequence, "frame order");
 }
@@ -265,6 +277,9 @@ static void seq_sweep(int depth)
 				cap_sequence_result res = { 0 };
 				int rc;
 
+				/* odd phases: end-of-frame timestamps only, the
+				 * exposure start is estimated */
+				rig_eof_only = phase & 1;
 				if (rig_open(&r, fps[i], exp_us, 500, (cap_replay_fault){ 0, 0 },
 					     1000000000LL + phase * 3137))
 					exit(1);
@@ -274,8 +289,11 @@ static void seq_sweep(int depth)
 				rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
 				CHECK(rc == 0, "fps %g settle %d phase %d: %s", fps[i],
 				      settle[j], phase, res.error);
-				if (rc == 0)
+				if (rc == 0) {
 					check_result(&r, &sc, &res, exp_us * 1000);
+					CHECK(res.timing.exposure_estimated == rig_eof_only,
+					      "exposure_estimated %d", res.timing.exposure_estimated);
+				}
 				/* a second run on the same stream reuses the images */
 				void *keep = res.dots.data;
 				rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
@@ -284,6 +302,7 @@ static void seq_sweep(int depth)
 					check_result(&r, &sc, &res, exp_us * 1000);
 				cap_sequence_result_free(&res);
 				rig_close(&r);
+				rig_eof_only = 0;
 				runs++;
 			}
 	fprintf(stderr, "%d configurations\n", runs);

@@ -415,6 +415,41 @@ static int formats(const char *dev)
 	return result("hw.vivid_formats");
 }
 
+/* ---- unplug: the device disappears while streaming ---- */
+
+static int unplug(const char *dev, const char *unbind, const char *name)
+{
+	cap_camera_config cc = { .backend = CAP_BACKEND_V4L2, .device = dev,
+				 .width = 640, .height = 480, .format = CAP_FMT_GREY };
+	cap_camera *cam;
+	cap_frame f;
+	char err[256];
+	int rc;
+
+	if (cap_camera_open(&cc, &cam, err, sizeof(err))) {
+		fail("%s", err);
+		return result("hw.v4l2_unplug");
+	}
+	if (cap_camera_start(cam) || cap_camera_grab(cam, 2000, &f))
+		fail("before unplug: %s", cap_camera_error(cam));
+	write_str(unbind, name); /* the driver lets go of the device */
+	for (int k = 0; !bad && k < 10; k++) {
+		rc = cap_camera_grab(cam, 2000, &f);
+		if (rc == -ENODEV) {
+			printf("  grab %d after unbind: %s\n", k, cap_camera_error(cam));
+			break;
+		}
+		if (rc != 0)
+			fail("grab after unbind: %d %s (want -ENODEV)", rc, cap_camera_error(cam));
+		else if (k == 9)
+			fail("still grabbing 10 frames after the unbind");
+	}
+	if (!bad && cap_camera_grab(cam, 100, &f) != -ENODEV)
+		fail("a second grab is not -ENODEV");
+	cap_camera_close(cam); /* must not hang or crash */
+	return result("hw.v4l2_unplug");
+}
+
 /* ---- libcam: vimc through the libcamera backend ---- */
 
 static int libcam(void)
@@ -520,11 +555,14 @@ int main(int argc, char **argv)
 		return trigger(argv[2], argv[3]);
 	if (argc == 3 && !strcmp(argv[1], "formats"))
 		return formats(argv[2]);
+	if (argc == 5 && !strcmp(argv[1], "unplug"))
+		return unplug(argv[2], argv[3], argv[4]);
 	if (argc == 2 && !strcmp(argv[1], "libcam"))
 		return libcam();
 	if (argc == 2 && !strcmp(argv[1], "devices"))
 		return devices();
 	fprintf(stderr, "usage: hwcapture vproj OUT VALUE W H PERIOD_MS | seq CAP CHIP SYSDIR W H |\n"
-			"       trigger CHIP SYSDIR | formats DEV | libcam | devices\n");
+			"       trigger CHIP SYSDIR | formats DEV | unplug DEV UNBIND NAME |\n"
+			"       libcam | devices\n");
 	return 2;
 }

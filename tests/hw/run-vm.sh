@@ -122,6 +122,7 @@ sleep 1
 hwcapture devices
 kill $vp 2>/dev/null; wait $vp 2>/dev/null
 hwcapture libcam
+hwcapture unplug "$VID" /sys/bus/platform/drivers/vivid/unbind vivid.0
 echo "HWCAP-DONE uptime=$(cut -d' ' -f1 /proc/uptime)s"
 dmesg | grep -iE 'BUG|Oops|WARNING' | head -5
 sync; poweroff -f
