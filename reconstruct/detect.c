@@ -365,12 +365,18 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 	return n;
 }
 
-/* Background-subtracted window of radius R around (cx, cy) into s->win. */
+/*
+ * Background-subtracted window of radius R around (cx, cy) into s->win,
+ * minus the Gaussian models of blended neighbours (sub: n_sub quadruples
+ * u, v, amplitude, sigma).
+ */
 static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
-			int cx, int cy, int R, double b)
+			int cx, int cy, int R, double b, const double *sub,
+			size_t n_sub)
 {
 	const int W = 2 * R + 1;
 	int x, y;
+	size_t k;
 
 	for (y = 0; y < W; y++) {
 		int yy = cy - R + y;
@@ -388,6 +394,23 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 				 (float)(px_diff(d, a, xx, yy) - b);
 		}
 	}
+	for (k = 0; k < n_sub; k++) {
+		const double *q = sub + 4 * k;
+		double inv = 1.0 / (2 * q[3] * q[3]);
+
+		for (y = 0; y < W; y++) {
+			double dy = cy - R + y - q[1];
+			float *row = s->win + (size_t)y * W;
+
+			if (dy * dy * inv > 12)
+				continue;
+			for (x = 0; x < W; x++) {
+				double dx = cx - R + x - q[0];
+
+				row[x] -= (float)(q[2] * exp(-(dx * dx + dy * dy) * inv));
+			}
+		}
+	}
 }
 
 /*
@@ -398,7 +421,8 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
  */
 static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		  double u0, double v0, double sig0, double fixed_sw,
-		  float *bg_io, rec_dot *dot)
+		  float *bg_io, const double *sub, size_t n_sub, double *amp,
+		  rec_dot *dot)
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
 	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX];
@@ -435,7 +459,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 	if (R > REC_WIN_R)
 		R = REC_WIN_R;
 	W = 2 * R + 1;
-	window_load(s, d, a, cx, cy, R, b);
+	window_load(s, d, a, cx, cy, R, b, sub, n_sub);
 
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
@@ -503,7 +527,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		if (fabs(u - cx) > 1.5 || fabs(v - cy) > 1.5) {
 			cx = (int)lround(u);
 			cy = (int)lround(v);
-			window_load(s, d, a, cx, cy, R, b);
+			window_load(s, d, a, cx, cy, R, b, sub, n_sub);
 		}
 		if (fixed_sw > 0 ? fabs(du) < 2e-4 && fabs(dv) < 2e-4 :
 				   fabs(du) < 0.01 && fabs(dv) < 0.01 &&
@@ -516,14 +540,175 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 				if (R > REC_WIN_R)
 					R = REC_WIN_R;
 				W = 2 * R + 1;
-				window_load(s, d, a, cx, cy, R, b);
+				window_load(s, d, a, cx, cy, R, b, sub, n_sub);
 			}
 		}
 	}
 	dot->u = u;
 	dot->v = v;
 	dot->sigma = sd;
+	if (amp) {
+		/* least-squares amplitude of a Gaussian of width sw */
+		double w2 = 0;
+		int x, y;
+
+		for (y = 0; y < W; y++)
+			for (x = 0; x < W; x++) {
+				double dx = cx - R + x - u, dy = cy - R + y - v;
+				double g = exp(-(dx * dx + dy * dy) / (2 * sw * sw));
+
+				w2 += g * g;
+			}
+		*amp = w2 > 0 ? S0 / w2 : 0;
+	}
 	return 0;
+}
+
+/*
+ * The separate dots of a component that may hold several (touching dots
+ * at an occluding contour): local maxima above the peak threshold with a
+ * real dip between each pair. Writes up to REC_MAX_BLEND positions and
+ * peak values; returns how many (1 = a single dot).
+ */
+static size_t split_peaks(rec_session *s, const cvw_image *d, const cvw_image *a,
+			  const struct rec_comp *c, double *pu, double *pv,
+			  double *pk)
+{
+	struct { int x, y; float v; } cand[16];
+	const float noise = sig_at(s, c->px, c->py);
+	const float bg = bg_at(s, c->px, c->py);
+	const float lo = fmaxf((float)s->o.peak_sigma * noise, 0.15f * c->peak);
+	size_t nc = 0, n = 0, i, j;
+	int x, y;
+
+	for (y = c->ymin; y <= c->ymax; y++) {
+		if (y < 1 || y >= s->h - 1)
+			continue;
+		for (x = c->xmin; x <= c->xmax; x++) {
+			float v, q;
+			int dx, dy, ok = 1;
+
+			if (x < 1 || x >= s->w - 1)
+				continue;
+			v = px_diff(d, a, x, y) - bg;
+			if (v < lo)
+				continue;
+			for (dy = -1; dy <= 1 && ok; dy++)
+				for (dx = -1; dx <= 1; dx++) {
+					if (!dx && !dy)
+						continue;
+					q = px_diff(d, a, x + dx, y + dy) - bg;
+					/* ties: the first in scan order wins */
+					if (q > v || (q == v && (dy < 0 || (dy == 0 && dx < 0)))) {
+						ok = 0;
+						break;
+					}
+				}
+			if (!ok)
+				continue;
+			if (nc < 16) {
+				cand[nc].x = x;
+				cand[nc].y = y;
+				cand[nc].v = v;
+				nc++;
+			}
+		}
+	}
+	/* strongest first */
+	for (i = 1; i < nc; i++)
+		for (j = i; j > 0 && cand[j].v > cand[j - 1].v; j--) {
+			__typeof__(cand[0]) t = cand[j];
+
+			cand[j] = cand[j - 1];
+			cand[j - 1] = t;
+		}
+	for (i = 0; i < nc && n < REC_MAX_BLEND; i++) {
+		int ok = 1;
+
+		for (j = 0; j < n && ok; j++) {
+			double du = pu[j] - cand[i].x, dv = pv[j] - cand[i].y;
+			double dist = hypot(du, dv), lowv = 1e30, vmin;
+			int k, steps = (int)ceil(dist * 2);
+
+			if (dist < 2.0) {
+				ok = 0;
+				break;
+			}
+			for (k = 1; k < steps; k++) {
+				double t = (double)k / steps;
+				int xx = (int)lround(cand[i].x + t * du);
+				int yy = (int)lround(cand[i].y + t * dv);
+				float q = px_diff(d, a, xx, yy) - bg;
+
+				if (q < lowv)
+					lowv = q;
+			}
+			vmin = fmin(cand[i].v, pk[j]);
+			if (lowv > vmin - fmax(3 * noise, 0.2 * vmin))
+				ok = 0;
+		}
+		if (!ok)
+			continue;
+		pu[n] = cand[i].x;
+		pv[n] = cand[i].y;
+		pk[n] = cand[i].v;
+		n++;
+	}
+	return n ? n : 1;
+}
+
+/*
+ * Touching dots (a group from split_peaks): each centroid on its window
+ * minus the Gaussian models of the others, alternately, with the frame's
+ * dot width. A member that fails gets amplitude NaN.
+ */
+static void refine_groups(rec_session *s, const cvw_image *d, const cvw_image *a,
+			  size_t n)
+{
+	const double sw = s->sum.dot_sigma;
+	double sub[4 * REC_MAX_BLEND];
+	size_t i = 0;
+
+	while (i < n) {
+		size_t g0 = i, gn = 1, k, j, m;
+		int it;
+
+		if (s->dot_group[i] < 0) {
+			i++;
+			continue;
+		}
+		while (g0 + gn < n && s->dot_group[g0 + gn] == (int32_t)g0)
+			gn++;
+		for (it = 0; it < 6; it++)
+			for (k = 0; k < gn; k++) {
+				rec_dot t = s->dots[g0 + k];
+				float bg = s->dot_bg[g0 + k];
+				double amp;
+
+				if (isnan(s->dot_amp[g0 + k]))
+					continue;
+				for (j = 0, m = 0; j < gn; j++) {
+					if (j == k || isnan(s->dot_amp[g0 + j]))
+						continue;
+					sub[4 * m] = s->dots[g0 + j].u;
+					sub[4 * m + 1] = s->dots[g0 + j].v;
+					sub[4 * m + 2] = s->dot_amp[g0 + j];
+					sub[4 * m + 3] = sw;
+					m++;
+				}
+				if (refine(s, d, a, t.u, t.v, sw, sw, &bg, sub, m, &amp,
+					   &t) || !(amp > 0)) {
+					s->dot_amp[g0 + k] = NAN;
+					continue;
+				}
+				s->dots[g0 + k].u = t.u;
+				s->dots[g0 + k].v = t.v;
+				s->dots[g0 + k].sigma = t.sigma;
+				s->dot_bg[g0 + k] = bg;
+				s->dot_amp[g0 + k] = amp;
+			}
+		i = g0 + gn;
+	}
 }
 
 void rec_hash_build(rec_session *s)
@@ -575,7 +760,11 @@ int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
 	return bi;
 }
 
-/* The reference marker: flux far above its neighbours' median. */
+/*
+ * The reference marker: a dot wider than the frame's typical dot whose
+ * flux stands far above its neighbours' median, and clearly more than any
+ * other such dot's.
+ */
 static void find_marker(rec_session *s)
 {
 	double r = 2.6 * s->pitch_px, best = 0, second = 0;
@@ -606,7 +795,8 @@ static void find_marker(rec_session *s)
 						s->ring[n++] = (float)s->dots[j].flux;
 				}
 			}
-		if (n < 3)
+		/* the marker is larger as well as brighter */
+		if (n < 3 || d->sigma < 1.3 * s->sum.dot_sigma)
 			continue;
 		ratio = d->flux / rec_select(s->ring, n, n / 2);
 		if (ratio > best) {
@@ -619,7 +809,7 @@ static void find_marker(rec_session *s)
 	}
 	s->sum.marker_found = 0;
 	if (bi >= 0 && best >= s->o.marker_ratio &&
-	    second < 0.75 * best) {
+	    second < 0.8 * best) {
 		s->dots[bi].marker = 1;
 		s->sum.marker_found = 1;
 		s->sum.marker_u = s->dots[bi].u;
@@ -652,6 +842,7 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 {
 	size_t nc, i, n;
 	int ret, overflow;
+	double med_area;
 
 	memset(&s->sum, 0, sizeof(s->sum));
 	s->n_dots = 0;
@@ -681,10 +872,21 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	}
 	s->sum.n_blobs = nc;
 
+	/* the typical dot area, to spot components holding several dots */
+	{
+		size_t k = 0;
+
+		for (i = 0; i < nc && k < s->dot_cap; i++)
+			if (s->comps[i].area >= s->o.min_area)
+				s->tmp[k++] = (float)s->comps[i].area;
+		med_area = k ? rec_select(s->tmp, k, k / 2) : 0;
+	}
 	/* first pass: acceptance and a rough centroid */
 	for (i = 0; i < nc; i++) {
 		const struct rec_comp *c = &s->comps[i];
-		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0;
+		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0, elong;
+		double pu[REC_MAX_BLEND], pv[REC_MAX_BLEND], pk[REC_MAX_BLEND];
+		size_t n_split = 1, k;
 		rec_dot *dot;
 
 		if (c->area < s->o.min_area) {
@@ -693,6 +895,12 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		}
 		if (c->area > s->o.max_area) {
 			s->sum.n_rej_large++;
+			continue;
+		}
+		if (c->xmin == 0 || c->ymin == 0 || c->xmax == s->w - 1 ||
+		    c->ymax == s->h - 1) {
+			/* cut by the image edge: the centroid would be biased */
+			s->sum.n_rej_shape++;
 			continue;
 		}
 		if (c->peak < s->o.peak_sigma * sig_at(s, c->px, c->py) ||
@@ -709,7 +917,40 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		det = vu * vv - cuv * cuv;
 		l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
 		l2 = tr / 2 - sqrt(fmax(tr * tr / 4 - det, 0));
-		if (l2 <= 1e-6 || sqrt(l1 / l2) > s->o.max_elongation) {
+		elong = l2 > 1e-6 ? sqrt(l1 / l2) : 1e9;
+		if (elong > 1.6 || c->area > 2.2 * med_area)
+			n_split = split_peaks(s, d, a, c, pu, pv, pk);
+		if (n_split > 1 && !s->o.split_touching) {
+			/* touching dots: neither centroid can be trusted */
+			s->sum.n_rej_touching++;
+			continue;
+		}
+		if (n_split > 1) {
+			/* touching dots: one dot per peak, refined jointly later */
+			if (s->n_dots + n_split > s->dot_cap) {
+				snprintf(err, err_len, "more than %zu dots: raise the dot capacity",
+					 s->dot_cap);
+				return REC_E_CAPACITY;
+			}
+			for (k = 0; k < n_split; k++) {
+				dot = &s->dots[s->n_dots + k];
+				memset(dot, 0, sizeof(*dot));
+				dot->u = pu[k];
+				dot->v = pv[k];
+				dot->area = (double)c->area / n_split;
+				dot->peak = pk[k];
+				dot->flux = c->sum / n_split;
+				dot->sigma = 1.0;
+				dot->row = dot->col = dot->point = -1;
+				dot->status = REC_DOT_UNLABELLED;
+				s->dot_bg[s->n_dots + k] = NAN;
+				s->dot_group[s->n_dots + k] = (int32_t)s->n_dots;
+				s->dot_amp[s->n_dots + k] = pk[k];
+			}
+			s->n_dots += n_split;
+			continue;
+		}
+		if (elong > s->o.max_elongation) {
 			s->sum.n_rej_shape++;
 			continue;
 		}
@@ -733,6 +974,7 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		dot->row = dot->col = dot->point = -1;
 		dot->status = REC_DOT_UNLABELLED;
 		s->dot_bg[s->n_dots] = NAN;
+		s->dot_group[s->n_dots] = -1;
 		s->n_dots++;
 	}
 	if (!s->n_dots) {
@@ -748,7 +990,10 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 			rec_dot t = s->dots[k * n / n_s];
 			float bg = NAN;
 
-			if (!refine(s, d, a, t.u, t.v, t.sigma, 0, &bg, &t))
+			if (s->dot_group[k * n / n_s] >= 0)
+				continue;
+			if (!refine(s, d, a, t.u, t.v, t.sigma, 0, &bg, NULL, 0,
+				    NULL, &t))
 				s->tmp[m++] = (float)t.sigma;
 		}
 		s->sum.dot_sigma = m ? rec_select(s->tmp, m, m / 2) : 1.0;
@@ -759,6 +1004,7 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	 * width is less noisy than each dot's own estimate); blobs much wider
 	 * than the rest (the marker) get their own adaptive width.
 	 */
+	refine_groups(s, d, a, n);
 	{
 		size_t k = 0;
 
@@ -768,8 +1014,13 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 									  s->sum.dot_sigma;
 			float bg = s->dot_bg[i];
 
-			if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw, &bg,
-				   &s->dots[i])) {
+			if (s->dot_group[i] >= 0) {
+				if (isnan(s->dot_amp[i])) {
+					s->sum.n_rej_faint++;
+					continue;
+				}
+			} else if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw,
+					  &bg, NULL, 0, NULL, &s->dots[i])) {
 				s->sum.n_rej_faint++;
 				continue;
 			}

@@ -30,6 +30,7 @@ struct rec_cand {
 };
 
 #define REC_MAX_CAND 6
+#define REC_MAX_BLEND 6 /* dots split out of one component, at most */
 #define REC_WIN_R 24   /* largest centroid window radius, px */
 #define REC_WIN_MAX (2 * REC_WIN_R + 1)
 
@@ -58,6 +59,8 @@ struct rec_session {
 	float *tmp;           /* dot_cap floats, medians over dots */
 	float *win;           /* REC_WIN_MAX^2: a dot's window */
 	float *dot_bg;        /* dot_cap: each dot's ring background */
+	int32_t *dot_group;   /* dot_cap: first dot of its touching group, or -1 */
+	double *dot_amp;      /* dot_cap: Gaussian amplitude (groups), NaN = failed */
 
 	/* dots */
 	rec_dot *dots;

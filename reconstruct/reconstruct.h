@@ -80,6 +80,9 @@ typedef struct rec_opts {
 	double max_elongation;   /* ratio of the axes of a dot's second moments */
 	double max_sigma_ratio;  /* a dot's width / the frame's median width, maximum */
 	double marker_ratio;     /* marker flux / its neighbours' median flux, minimum */
+	int split_touching;      /* 1: split touching dots (a blob with separate
+				  * peaks) and fit them jointly; 0 (default):
+				  * reject such blobs, neither centre is sure */
 	/* labelling and triangulation */
 	double depth_min, depth_max; /* working range, camera depth, mm */
 	double max_miss_mm;      /* camera ray / projector ray miss: above = mislabel */
@@ -112,6 +115,7 @@ typedef struct rec_summary {
 	size_t n_rej_large;      /* too large */
 	size_t n_rej_shape;      /* too elongated */
 	size_t n_rej_faint;      /* peak too low */
+	size_t n_rej_touching;   /* blobs of touching dots (split_touching 0) */
 	size_t n_dots;           /* dots kept (rec_result.dots) */
 	size_t n_labelled;       /* dots given a label */
 	size_t n_points;         /* points on the subject */

@@ -159,6 +159,8 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
 	ALLOC(s->dot_bg, dot_cap);
+	ALLOC(s->dot_group, dot_cap);
+	ALLOC(s->dot_amp, dot_cap);
 	ALLOC(s->win, (size_t)REC_WIN_MAX * REC_WIN_MAX);
 	ALLOC(s->dots, dot_cap);
 	s->gcell = 16;
@@ -208,6 +210,8 @@ void rec_session_free(rec_session *s)
 	free(s->ring);
 	free(s->tmp);
 	free(s->dot_bg);
+	free(s->dot_group);
+	free(s->dot_amp);
 	free(s->win);
 	free(s->dots);
 	free(s->ghead);
@@ -253,9 +257,9 @@ int rec_session_run(rec_session *s, const cvw_image *dots,
 	}
 	ret = rec_detect_run(s, dots, ambient, err, err_len);
 	if (!ret && !s->n_dots) {
-		snprintf(err, err_len, "no dots found (%zu blobs above threshold, %zu too small, %zu too large, %zu elongated, %zu faint)",
+		snprintf(err, err_len, "no dots found (%zu blobs above threshold, %zu too small, %zu too large, %zu elongated, %zu faint, %zu touching)",
 			 s->sum.n_blobs, s->sum.n_rej_small, s->sum.n_rej_large,
-			 s->sum.n_rej_shape, s->sum.n_rej_faint);
+			 s->sum.n_rej_shape, s->sum.n_rej_faint, s->sum.n_rej_touching);
 		ret = REC_E_NODOTS;
 	}
 	if (!ret && !s->sum.marker_found) {

@@ -99,9 +99,9 @@ static void summary(const rec_result *res, const char *out)
 	int k;
 
 	printf("%s: %zu points\n", out, res->n_points);
-	printf("dots found      %zu (blobs above threshold %zu; rejected: %zu too small, %zu too large, %zu elongated, %zu faint)\n",
+	printf("dots found      %zu (blobs above threshold %zu; rejected: %zu too small, %zu too large, %zu elongated, %zu faint, %zu touching)\n",
 	       m->n_dots, m->n_blobs, m->n_rej_small, m->n_rej_large,
-	       m->n_rej_shape, m->n_rej_faint);
+	       m->n_rej_shape, m->n_rej_faint, m->n_rej_touching);
 	if (m->marker_found)
 		printf("marker          at (%.2f, %.2f)\n", m->marker_u, m->marker_v);
 	else

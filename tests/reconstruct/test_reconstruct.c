@@ -25,6 +25,7 @@
 	} while (0)
 
 int test_scan_main(int argc, char **argv);
+int test_meta_calib_main(int argc, char **argv);
 
 /* Matches detections to the truth (nearest within 2 px). */
 static int score(const synth_dot *truth, size_t n_truth, const rec_result *res,
@@ -276,6 +277,16 @@ static int scene(int depth)
 	CHECK(!rec_session_new(&st, 1280, 800, 4000, NULL, &s, err, sizeof(err)),
 	      "session: %s", err);
 	ret = rec_session_run(s, &frame, &amb, &res, err, sizeof(err));
+	if (ret) {
+		const scene_dot *mt = &truth[st.projector.marker_row * st.projector.cols +
+					     st.projector.marker_col];
+
+		for (i = 0; i < res.n_dots; i++)
+			if (hypot(res.dots[i].u - mt->u, res.dots[i].v - mt->v) < 12)
+				fprintf(stderr, "near the marker (%.1f, %.1f): dot (%.2f, %.2f) flux %.0f sigma %.2f area %.0f\n",
+					mt->u, mt->v, res.dots[i].u, res.dots[i].v,
+					res.dots[i].flux, res.dots[i].sigma, res.dots[i].area);
+	}
 	CHECK(ret == 0, "run: %s: %s", rec_strerror(ret), err);
 	for (i = 0; i < (size_t)st.projector.rows * st.projector.cols; i++)
 		n_back += truth[i].visible == 1;
@@ -358,6 +369,8 @@ int main(int argc, char **argv)
 		return scene(8);
 	if (!strcmp(c, "scene_16bit"))
 		return scene(16);
+	if (!strcmp(c, "meta-calib"))
+		return test_meta_calib_main(argc - 1, argv + 1);
 	if (!strcmp(c, "scan"))
 		return test_scan_main(argc - 1, argv + 1);
 	fprintf(stderr, "usage: test_reconstruct CASE [ARGS]\n");

@@ -120,6 +120,27 @@ static int meta_calib(const char *dir, calib_station *st)
 	return 0;
 }
 
+/* Writes the simulator-parameter model as a calibration file (CLI tests). */
+int test_meta_calib_main(int argc, char **argv);
+int test_meta_calib_main(int argc, char **argv)
+{
+	calib_station st;
+	char err[512] = "";
+	int ret;
+
+	if (argc != 3) {
+		fprintf(stderr, "usage: test_reconstruct meta-calib SCAN_DIR OUT.yml\n");
+		return 2;
+	}
+	ret = meta_calib(argv[1], &st);
+	if (!ret)
+		ret = calib_station_save(&st, argv[2], err, sizeof(err));
+	if (ret)
+		fprintf(stderr, "meta-calib: %s %s\n", rec_strerror(ret), err);
+	calib_station_free(&st);
+	return ret ? 1 : 0;
+}
+
 int test_scan_main(int argc, char **argv)
 {
 	const char *dir = NULL, *calib_path = NULL, *dump = NULL;
@@ -217,9 +238,10 @@ int test_scan_main(int argc, char **argv)
 		free(match);
 	}
 	printf("%s\n", dir);
-	printf("  detection: %zu dots; %zu of %zu visible found (%.2f %%), %zu false, centroid RMS %.4f px (max %.3f), marker %s\n",
+	printf("  detection: %zu dots; %zu of %zu visible found (%.2f %%), %zu false, %zu on dots the truth marks hidden (within 0.3 px), centroid RMS %.4f px (max %.3f), marker %s\n",
 	       res.n_dots, sc.n_found, sc.n_visible,
 	       sc.n_visible ? 100.0 * sc.n_found / sc.n_visible : 0, sc.n_false,
+	       sc.n_hidden_exact,
 	       sc.centroid_rms, sc.centroid_max, sc.marker_ok ? "found" : "MISSING");
 	printf("  labelling: %zu points, %zu mislabels, %zu wall points; %zu of %zu subject dots reconstructed (%.1f %%)\n",
 	       sc.n_points, sc.n_mislabel, sc.n_wall_points, sc.n_subject_points,

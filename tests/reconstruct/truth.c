@@ -90,7 +90,19 @@ void truth_score_result(const truth_dot *t, size_t n_t, const rec_result *res,
 		if (match)
 			match[i] = bj;
 		if (bj < 0) {
-			sc->n_false++;
+			/* a real dot the truth calls hidden, found where it is? */
+			double b2 = 0.3 * 0.3;
+
+			for (j = 0; j < n_t; j++) {
+				double du = t[j].u - d->u, dv = t[j].v - d->v;
+
+				if (!t[j].visible && du * du + dv * dv < b2)
+					break;
+			}
+			if (j < n_t)
+				sc->n_hidden_exact++;
+			else
+				sc->n_false++;
 			continue;
 		}
 		if (!taken[bj]) {

@@ -19,7 +19,9 @@ int truth_read(const char *path, truth_dot **out, size_t *n, char *err,
 typedef struct truth_score {
 	size_t n_visible;     /* truth dots with visible != 0 */
 	size_t n_found;       /* of them, matched by a detection within 1.5 px */
-	size_t n_false;       /* detections matching no visible truth dot */
+	size_t n_false;       /* detections matching no visible truth dot (see n_hidden_exact) */
+	size_t n_hidden_exact; /* detections within 0.3 px of a dot the truth marks
+				* hidden (a real dot; not counted as false) */
 	double centroid_rms;  /* px, over the matched */
 	double centroid_max;
 	size_t n_points, n_mislabel, n_wall_points;
