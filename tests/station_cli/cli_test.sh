@@ -2,7 +2,7 @@
 # station.cli.* cases, end to end on a copy of the committed back.
 # Usage: cli_test.sh CASE STATION CHECK_MODEL FIXTURE_DIR WORK_DIR
 set -u
-case_name=$1 station=$2 check=$3 fixture=$(cd "$4" && pwd) work=$5/$1
+case_name=$1 station=$(realpath "$2") check=$(realpath "$3") fixture=$(cd "$4" && pwd) work=$5/$1
 rm -rf "$work" && mkdir -p "$work" && cp "$fixture/A" "$fixture/A.labels" "$work/" || exit 1
 cd "$work" || exit 1
 fail() { echo "FAIL: $*" >&2; exit 1; }
