@@ -28,6 +28,8 @@ struct vw_gfx {
 	GLint u_rot, u_scale, u_offset, u_zscale, u_light, u_ambient,
 		u_diffuse, u_back, u_edges, u_edge_col;
 	GLint u_size;
+	GLuint tex_prog, tex_vao, tex_vbo, tex;
+	GLint u_tex_size, u_tex_gain, u_tex;
 	struct ovl_vertex *ovl;
 	size_t n_ovl, cap_ovl;
 	int ovl_oom;
@@ -93,6 +95,29 @@ static const char *ovl_fs =
 	"out vec4 o_col;\n"
 	"void main() { o_col = v_col; }\n";
 
+static const char *tex_vs =
+	"#version 330 core\n"
+	"layout(location = 0) in vec2 a_px;\n"
+	"layout(location = 1) in vec2 a_uv;\n"
+	"uniform vec2 u_size;\n"
+	"out vec2 v_uv;\n"
+	"void main() {\n"
+	"  v_uv = a_uv;\n"
+	"  gl_Position = vec4(a_px.x / u_size.x * 2.0 - 1.0,\n"
+	"                     1.0 - a_px.y / u_size.y * 2.0, 0.0, 1.0);\n"
+	"}\n";
+
+static const char *tex_fs =
+	"#version 330 core\n"
+	"in vec2 v_uv;\n"
+	"uniform sampler2D u_tex;\n"
+	"uniform float u_gain;\n"
+	"out vec4 o_col;\n"
+	"void main() {\n"
+	"  float g = clamp(texture(u_tex, v_uv).r * u_gain, 0.0, 1.0);\n"
+	"  o_col = vec4(g, g, g, 1.0);\n"
+	"}\n";
+
 static GLuint compile(GLenum type, const char *src)
 {
 	GLuint s = glCreateShader(type);
@@ -144,7 +169,8 @@ int vw_gfx_new(vw_gfx **out)
 		return -ENOMEM;
 	g->mesh_prog = link_program(mesh_vs, mesh_fs);
 	g->ovl_prog = link_program(ovl_vs, ovl_fs);
-	if (!g->mesh_prog || !g->ovl_prog) {
+	g->tex_prog = link_program(tex_vs, tex_fs);
+	if (!g->mesh_prog || !g->ovl_prog || !g->tex_prog) {
 		vw_gfx_free(g);
 		return VW_E_GL;
 	}
@@ -159,6 +185,21 @@ int vw_gfx_new(vw_gfx **out)
 	g->u_edges = glGetUniformLocation(g->mesh_prog, "u_edges");
 	g->u_edge_col = glGetUniformLocation(g->mesh_prog, "u_edge_col");
 	g->u_size = glGetUniformLocation(g->ovl_prog, "u_size");
+	g->u_tex_size = glGetUniformLocation(g->tex_prog, "u_size");
+	g->u_tex_gain = glGetUniformLocation(g->tex_prog, "u_gain");
+	g->u_tex = glGetUniformLocation(g->tex_prog, "u_tex");
+	glGenVertexArrays(1, &g->tex_vao);
+	glGenBuffers(1, &g->tex_vbo);
+	glGenTextures(1, &g->tex);
+	glBindVertexArray(g->tex_vao);
+	glBindBuffer(GL_ARRAY_BUFFER, g->tex_vbo);
+	glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+			      (void *)0);
+	glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+			      (void *)(2 * sizeof(float)));
+	glEnableVertexAttribArray(0);
+	glEnableVertexAttribArray(1);
+	glBindVertexArray(0);
 
 	glGenVertexArrays(1, &g->mesh_vao);
 	glGenBuffers(3, g->mesh_vbo);
@@ -200,6 +241,14 @@ void vw_gfx_free(vw_gfx *g)
 		glDeleteVertexArrays(1, &g->ovl_vao);
 	if (g->ovl_vbo)
 		glDeleteBuffers(1, &g->ovl_vbo);
+	if (g->tex_prog)
+		glDeleteProgram(g->tex_prog);
+	if (g->tex_vao)
+		glDeleteVertexArrays(1, &g->tex_vao);
+	if (g->tex_vbo)
+		glDeleteBuffers(1, &g->tex_vbo);
+	if (g->tex)
+		glDeleteTextures(1, &g->tex);
 	free(g->ovl);
 	free(g);
 }
@@ -662,6 +711,122 @@ int vw_gfx_draw_editor(vw_gfx *g, const vw_editor *ed, int w, int h)
 	scale = text_width(ed->msg, 2) < w - 12 ? 2 : 1;
 	ovl_text(g, 6, (float)(h - VW_ED_BOTTOM + 30), scale, ed->msg,
 		 c_line);
+	ovl_flush(g, w, h);
+	if (g->ovl_oom)
+		return -ENOMEM;
+	return glGetError() == GL_NO_ERROR ? 0 : VW_E_GL;
+}
+
+/* ------------------------------------------------------------ preview */
+
+enum { VW_PV_BAR = 26 };
+
+static const float mark_colors[VW_MARK_N_STATES][4] = {
+	{ 0.20f, 0.90f, 0.30f, 1 }, /* point */
+	{ 0.98f, 0.85f, 0.20f, 1 }, /* unlabelled */
+	{ 0.95f, 0.20f, 0.20f, 1 }, /* rejected */
+	{ 0.45f, 0.55f, 0.80f, 1 }, /* detached */
+	{ 0.95f, 0.30f, 0.95f, 1 }, /* marker */
+};
+
+static const char *const mark_names[VW_MARK_N_STATES] = {
+	"POINT", "UNLABELLED", "REJECTED", "OFF SUBJECT", "MARKER",
+};
+
+/* Uploads the image as a single-channel texture. */
+static int upload_image(vw_gfx *g, const vw_image *im)
+{
+	int bps = im->depth == 16 ? 2 : 1;
+
+	if (im->width <= 0 || im->height <= 0 || !im->data ||
+	    (im->depth != 8 && im->depth != 16) ||
+	    im->stride < (size_t)im->width * bps || im->stride % bps)
+		return -EINVAL;
+	glBindTexture(GL_TEXTURE_2D, g->tex);
+	glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+	glPixelStorei(GL_UNPACK_ROW_LENGTH, (GLint)(im->stride / bps));
+	glTexImage2D(GL_TEXTURE_2D, 0, bps == 2 ? GL_R16 : GL_R8, im->width,
+		     im->height, 0, GL_RED,
+		     bps == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_BYTE, im->data);
+	glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+	return glGetError() == GL_NO_ERROR ? 0 : VW_E_GL;
+}
+
+int vw_gfx_draw_preview(vw_gfx *g, const vw_preview_frame *f, int w, int h)
+{
+	static const float c_bar[4] = { 0.12f, 0.13f, 0.16f, 1 };
+	const vw_image *im = &f->image;
+	double ah = h - VW_PV_BAR, sc, ox, oy;
+	float quad[24], x;
+	size_t i;
+	int k, rc, bits;
+
+	glViewport(0, 0, w, h);
+	glClearColor(VW_BG_R / 255.0f, VW_BG_G / 255.0f, VW_BG_B / 255.0f, 1);
+	glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+	glDisable(GL_DEPTH_TEST);
+	rc = upload_image(g, im);
+	if (rc)
+		return rc;
+	if (ah < 1)
+		ah = 1;
+	sc = fmin((double)w / im->width, ah / im->height);
+	ox = 0.5 * (w - im->width * sc);
+	oy = 0.5 * (ah - im->height * sc);
+	{
+		float x0 = (float)ox, y0 = (float)oy;
+		float x1 = (float)(ox + im->width * sc), y1 = (float)(oy + im->height * sc);
+		float v[24] = { x0, y0, 0, 0, x1, y0, 1, 0, x1, y1, 1, 1,
+				x0, y0, 0, 0, x1, y1, 1, 1, x0, y1, 0, 1 };
+
+		memcpy(quad, v, sizeof(v));
+	}
+	bits = im->depth == 16 ? (im->bit_depth > 0 && im->bit_depth <= 16
+					  ? im->bit_depth : 16)
+			       : 8;
+	glUseProgram(g->tex_prog);
+	glUniform2f(g->u_tex_size, (float)w, (float)h);
+	/* 16-bit samples hold bit_depth significant bits in the low bits. */
+	glUniform1f(g->u_tex_gain,
+		    im->depth == 16 ? (float)(65535.0 / ((1 << bits) - 1)) : 1.0f);
+	glUniform1i(g->u_tex, 0);
+	glActiveTexture(GL_TEXTURE0);
+	glBindTexture(GL_TEXTURE_2D, g->tex);
+	glBindVertexArray(g->tex_vao);
+	glBindBuffer(GL_ARRAY_BUFFER, g->tex_vbo);
+	glBufferData(GL_ARRAY_BUFFER, sizeof(quad), quad, GL_STREAM_DRAW);
+	glDrawArrays(GL_TRIANGLES, 0, 6);
+	glBindVertexArray(0);
+
+	g->ovl_oom = 0;
+	for (i = 0; i < f->n_marks; i++) {
+		const vw_mark *m = &f->marks[i];
+		int st = m->state >= 0 && m->state < VW_MARK_N_STATES ? m->state
+							      : VW_MARK_UNLABELLED;
+		float px = (float)(ox + (m->u + 0.5) * sc);
+		float py = (float)(oy + (m->v + 0.5) * sc);
+		float r = st == VW_MARK_MARKER ? 5.0f : 1.5f;
+
+		ovl_quad(g, px - r, py - r, px + r, py + r, mark_colors[st]);
+	}
+	ovl_quad(g, 0, (float)(h - VW_PV_BAR), (float)w, (float)h, c_bar);
+	x = (float)w - 6;
+	for (k = VW_MARK_N_STATES - 1; k >= 0; k--) {
+		x -= text_width(mark_names[k], 1);
+		ovl_text(g, x, (float)(h - VW_PV_BAR + 10), 1, mark_names[k],
+			 mark_colors[k]);
+		x -= 12;
+	}
+	if (f->status) {
+		int ts = text_width(f->status, 2) < x - 12 ? 2 : 1;
+
+		ovl_text(g, 6, (float)(h - VW_PV_BAR + (ts == 2 ? 6 : 10)), ts,
+			 f->status, white);
+	}
 	ovl_flush(g, w, h);
 	if (g->ovl_oom)
 		return -ENOMEM;

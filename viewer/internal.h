@@ -76,6 +76,7 @@ void vw_gfx_forget(vw_gfx *g);
 int vw_gfx_draw_scene(vw_gfx *g, const vw_scene *s, const vw_view *v, int w,
 		      int h);
 int vw_gfx_draw_editor(vw_gfx *g, const vw_editor *ed, int w, int h);
+int vw_gfx_draw_preview(vw_gfx *g, const vw_preview_frame *f, int w, int h);
 /* glReadPixels of the bound framebuffer, flipped to top-down rows. */
 void vw_gfx_read(int w, int h, uint8_t *rgba);
 

@@ -209,3 +209,18 @@ int vw_offscreen_draw_editor(vw_offscreen *o, const vw_editor *ed,
 	vw_gfx_read(o->w, o->h, rgba);
 	return glGetError() == GL_NO_ERROR ? 0 : VW_E_GL;
 }
+
+int vw_offscreen_draw_preview(vw_offscreen *o, const vw_preview_frame *f,
+			      uint8_t *rgba)
+{
+	int rc = make_current(o);
+
+	if (rc)
+		return rc;
+	rc = vw_gfx_draw_preview(o->gfx, f, o->w, o->h);
+	if (rc)
+		return rc;
+	glFinish();
+	vw_gfx_read(o->w, o->h, rgba);
+	return glGetError() == GL_NO_ERROR ? 0 : VW_E_GL;
+}

@@ -379,6 +379,57 @@ int vw_edit_boundary(const surf_point *pts, size_t n_pts,
 		     size_t *n_out_bound, uint32_t **out_deleted,
 		     size_t *n_out_deleted, char *err, size_t err_len);
 
+/* ---------------------------------------------------------- live preview */
+
+/* A grey camera frame, borrowed for the call it is passed to. */
+typedef struct vw_image {
+	int width, height;
+	int depth;       /* bits per sample in memory: 8 or 16 */
+	int bit_depth;   /* significant bits (16-bit samples: 10, 12, 16) */
+	size_t stride;   /* bytes from one row to the next */
+	const void *data;
+} vw_image;
+
+/* What became of a detected dot, for its colour. */
+enum vw_mark_state {
+	VW_MARK_POINT = 0,  /* labelled, a point on the subject: green */
+	VW_MARK_UNLABELLED, /* found, no label (yet): yellow */
+	VW_MARK_REJECTED,   /* labelled but rejected (miss, conflict): red */
+	VW_MARK_DETACHED,   /* not on the subject (wall, stray): grey-blue */
+	VW_MARK_MARKER,     /* the projector's reference marker: magenta */
+	VW_MARK_N_STATES
+};
+
+typedef struct vw_mark {
+	float u, v; /* image pixels (centre of the top-left pixel = 0, 0) */
+	int state;  /* enum vw_mark_state */
+} vw_mark;
+
+/* One preview frame: the image, the marks over it, a status line. */
+typedef struct vw_preview_frame {
+	vw_image image;
+	const vw_mark *marks;
+	size_t n_marks;
+	const char *status; /* one line, drawn at the bottom */
+} vw_preview_frame;
+
+/* Offscreen: the frame scaled to the image (aspect kept), marks, status. */
+int vw_offscreen_draw_preview(vw_offscreen *o, const vw_preview_frame *f,
+			      uint8_t *rgba);
+
+/*
+ * A preview window (w x h; 0, 0 = 960 x 640). vw_preview_window_show draws
+ * a frame and handles pending events without waiting; it returns 1 once
+ * the user closed the window (Q, Esc, E or the close button), 0 otherwise,
+ * or a negative error.
+ */
+typedef struct vw_preview_window vw_preview_window;
+int vw_preview_window_open(int w, int h, const char *title,
+			   vw_preview_window **out, char *err, size_t err_len);
+void vw_preview_window_close(vw_preview_window *pw); /* accepts NULL */
+int vw_preview_window_show(vw_preview_window *pw, const vw_preview_frame *f);
+struct GLFWwindow *vw_preview_window_glfw(vw_preview_window *pw);
+
 #ifdef __cplusplus
 }
 #endif

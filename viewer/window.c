@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum win_kind { WIN_DISPLAY = 1, WIN_EDITOR = 2 };
+enum win_kind { WIN_DISPLAY = 1, WIN_EDITOR = 2, WIN_PREVIEW = 3 };
 
 struct win_base {
 	enum win_kind kind;
@@ -28,6 +28,11 @@ struct vw_window {
 	struct win_base b;
 	const vw_scene *scene;
 	vw_view view;
+};
+
+struct vw_preview_window {
+	struct win_base b;
+	int closed;
 };
 
 struct vw_editor_window {
@@ -411,10 +416,15 @@ void vw_glfw_key(struct GLFWwindow *w, int key, int scancode, int action,
 	(void)scancode;
 	if (!b || (action != GLFW_PRESS && action != GLFW_REPEAT))
 		return;
-	if (b->kind == WIN_DISPLAY)
+	if (b->kind == WIN_DISPLAY) {
 		display_key((vw_window *)b, key, mods);
-	else
+	} else if (b->kind == WIN_EDITOR) {
 		editor_key((vw_editor_window *)b, key, mods);
+	} else if (key == GLFW_KEY_Q || key == GLFW_KEY_E ||
+		   key == GLFW_KEY_ESCAPE) {
+		((vw_preview_window *)b)->closed = 1;
+		glfwSetWindowShouldClose(w, GLFW_TRUE);
+	}
 }
 
 void vw_glfw_char(struct GLFWwindow *w, unsigned int codepoint)
@@ -424,7 +434,7 @@ void vw_glfw_char(struct GLFWwindow *w, unsigned int codepoint)
 		  : codepoint == '-' || codepoint == '_' ? -1
 							 : 0;
 
-	if (!b || !dir)
+	if (!b || !dir || b->kind == WIN_PREVIEW)
 		return;
 	if (b->kind == WIN_DISPLAY)
 		vw_view_step_change(&((vw_window *)b)->view, dir);
@@ -438,7 +448,7 @@ void vw_glfw_mouse_button(struct GLFWwindow *w, int button, int action,
 	struct win_base *b = glfwGetWindowUserPointer(w);
 
 	(void)mods;
-	if (!b)
+	if (!b || b->kind == WIN_PREVIEW)
 		return;
 	if (b->kind == WIN_DISPLAY) {
 		vw_view *v = &((vw_window *)b)->view;
@@ -494,7 +504,7 @@ void vw_glfw_scroll(struct GLFWwindow *w, double dx, double dy)
 	struct win_base *b = glfwGetWindowUserPointer(w);
 
 	(void)dx;
-	if (!b)
+	if (!b || b->kind == WIN_PREVIEW)
 		return;
 	if (b->kind == WIN_DISPLAY)
 		vw_view_zoom_by(&((vw_window *)b)->view, dy);
@@ -533,6 +543,59 @@ int vw_display(const surf_point *pts, size_t n_pts, const surf_tri *tris,
 err_scene:
 	vw_scene_free(s);
 	return rc;
+}
+
+/* -------------------------------------------------------------- preview */
+
+int vw_preview_window_open(int w, int h, const char *title,
+			   vw_preview_window **out, char *err, size_t err_len)
+{
+	vw_preview_window *pw = calloc(1, sizeof(*pw));
+	int rc;
+
+	if (!pw)
+		return -ENOMEM;
+	if (w <= 0 || h <= 0) {
+		w = 960;
+		h = 640;
+	}
+	rc = base_open(&pw->b, WIN_PREVIEW, w, h, title, err, err_len);
+	if (rc) {
+		free(pw);
+		return rc;
+	}
+	*out = pw;
+	return 0;
+}
+
+void vw_preview_window_close(vw_preview_window *pw)
+{
+	if (!pw)
+		return;
+	base_close(&pw->b);
+	free(pw);
+}
+
+int vw_preview_window_show(vw_preview_window *pw, const vw_preview_frame *f)
+{
+	int rc;
+
+	glfwPollEvents();
+	if (pw->closed || glfwWindowShouldClose(pw->b.glfw))
+		return 1;
+	glfwMakeContextCurrent(pw->b.glfw);
+	glfwGetFramebufferSize(pw->b.glfw, &pw->b.fb_w, &pw->b.fb_h);
+	if (pw->b.fb_w <= 0 || pw->b.fb_h <= 0)
+		return 0;
+	glBindFramebuffer(GL_FRAMEBUFFER, 0);
+	rc = vw_gfx_draw_preview(pw->b.gfx, f, pw->b.fb_w, pw->b.fb_h);
+	glfwSwapBuffers(pw->b.glfw);
+	return rc;
+}
+
+struct GLFWwindow *vw_preview_window_glfw(vw_preview_window *pw)
+{
+	return pw->b.glfw;
 }
 
 /* ------------------------------------------------- the editor on arrays */

@@ -10,9 +10,9 @@ set(viewer_pure_cases
   editor.bad_input editor.clockwise)
 set(viewer_egl_cases
   snapshot.coverage snapshot.light snapshot.edges snapshot.back_side
-  snapshot.asymmetry snapshot.png snapshot.editor)
+  snapshot.asymmetry snapshot.png snapshot.editor snapshot.preview)
 set(viewer_window_cases
-  window.open window.keys window.mouse window.editor)
+  window.open window.keys window.mouse window.editor window.preview)
 
 foreach(c ${viewer_pure_cases})
   add_test(NAME viewer.${c} COMMAND viewer_tests ${c})

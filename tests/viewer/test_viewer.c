@@ -923,6 +923,66 @@ static int t_snapshot_editor(void)
 	return failures != 0;
 }
 
+
+/* A 16-bit 12-bit-deep frame: a left-to-right ramp, marks on a grid. */
+static int t_snapshot_preview(void)
+{
+	enum { IW = 320, IH = 200 };
+	static const uint8_t want[VW_MARK_N_STATES][3] = {
+		{ 51, 230, 77 }, { 250, 217, 51 }, { 242, 51, 51 },
+		{ 115, 140, 204 }, { 242, 77, 242 },
+	};
+	vw_offscreen *o;
+	uint16_t *pix = malloc(IW * IH * sizeof(*pix));
+	uint8_t *img;
+	vw_mark marks[VW_MARK_N_STATES];
+	vw_preview_frame f;
+	int w = 640, h = 400 + 26, rc, x, y, k;
+	double c[3];
+
+	if ((rc = open_offscreen(w, h, &o))) {
+		free(pix);
+		return rc;
+	}
+	for (y = 0; y < IH; y++)
+		for (x = 0; x < IW; x++)
+			pix[y * IW + x] = (uint16_t)(x * 4095 / (IW - 1));
+	for (k = 0; k < VW_MARK_N_STATES; k++)
+		marks[k] = (vw_mark){ 40.0f + 50 * k, 100.0f, k };
+	memset(&f, 0, sizeof(f));
+	f.image = (vw_image){ IW, IH, 16, 12, IW * sizeof(*pix), pix };
+	f.marks = marks;
+	f.n_marks = VW_MARK_N_STATES;
+	f.status = "5 DOTS - TEST";
+	img = malloc((size_t)w * h * 4);
+	REQUIRE(vw_offscreen_draw_preview(o, &f, img) == 0, "draw");
+	/* The image fills 640 x 400 at scale 2: the ramp's ends are black
+	 * and white (12-bit full scale), the middle mid-grey. */
+	rgb_at(img, w, 1, 20, c);
+	CHECK(c[0] < 0.03, "left end %.3f", c[0]);
+	rgb_at(img, w, 638, 20, c);
+	CHECK(c[0] > 0.97, "right end %.3f", c[0]);
+	rgb_at(img, w, 320, 20, c);
+	CHECK(fabs(c[0] - 0.5) < 0.03 && c[0] == c[2], "middle %.3f", c[0]);
+	for (k = 0; k < VW_MARK_N_STATES; k++) {
+		const uint8_t *p = img + ((size_t)(2 * 100 + 1) * w +
+					  (size_t)(2 * (40 + 50 * k) + 1)) * 4;
+
+		CHECK(abs(p[0] - want[k][0]) < 4 && abs(p[1] - want[k][1]) < 4 &&
+			      abs(p[2] - want[k][2]) < 4,
+		      "mark %d: %d %d %d", k, p[0], p[1], p[2]);
+	}
+	/* The status bar at the bottom has text in it. */
+	CHECK(count_color(img, w, h, 235, 235, 235) > 50, "no status text");
+	/* Bad images are refused, not drawn. */
+	f.image.stride = 10;
+	CHECK(vw_offscreen_draw_preview(o, &f, img) == -EINVAL, "short stride");
+	free(img);
+	free(pix);
+	vw_offscreen_close(o);
+	return failures != 0;
+}
+
 /* ----------------------------------------------------------- window */
 
 static int open_window(const vw_scene *s, vw_window **win)
@@ -1164,6 +1224,37 @@ static int t_window_editor(void)
 	return failures != 0;
 }
 
+
+static int t_window_preview(void)
+{
+	uint8_t pix[64 * 48];
+	vw_preview_window *pw;
+	vw_preview_frame f;
+	vw_mark m = { 10, 10, VW_MARK_POINT };
+	char err[256];
+	int rc, i;
+
+	for (i = 0; i < 64 * 48; i++)
+		pix[i] = (uint8_t)(i % 64 * 4);
+	rc = vw_preview_window_open(0, 0, "preview test", &pw, err, sizeof(err));
+	if (rc == VW_E_NO_DISPLAY || rc == VW_E_NO_GL) {
+		fprintf(stderr, "SKIP: %s\n", err);
+		return SKIP;
+	}
+	REQUIRE(rc == 0, "%s", err);
+	memset(&f, 0, sizeof(f));
+	f.image = (vw_image){ 64, 48, 8, 8, 64, pix };
+	f.marks = &m;
+	f.n_marks = 1;
+	f.status = "1 DOT";
+	for (i = 0; i < 3; i++)
+		CHECK(vw_preview_window_show(pw, &f) == 0, "frame %d", i);
+	vw_glfw_key(vw_preview_window_glfw(pw), GLFW_KEY_Q, 0, GLFW_PRESS, 0);
+	CHECK(vw_preview_window_show(pw, &f) == 1, "Q closes");
+	vw_preview_window_close(pw);
+	return failures != 0;
+}
+
 /* ------------------------------------------------------------- main */
 
 static const struct {
@@ -1188,10 +1279,12 @@ static const struct {
 	{ "snapshot.asymmetry", t_snapshot_asymmetry },
 	{ "snapshot.png", t_snapshot_png },
 	{ "snapshot.editor", t_snapshot_editor },
+	{ "snapshot.preview", t_snapshot_preview },
 	{ "window.open", t_window_open },
 	{ "window.keys", t_window_keys },
 	{ "window.mouse", t_window_mouse },
 	{ "window.editor", t_window_editor },
+	{ "window.preview", t_window_preview },
 };
 
 int main(int argc, char **argv)
