@@ -43,13 +43,20 @@ static int64_t frame_end(const struct cap_replay *r, uint64_t i)
 
 static void advance(struct cap_replay *r, int64_t now)
 {
-	while (frame_end(r, r->next_sim) <= now) {
-		if (r->q_len + (unsigned)r->held < r->n_bufs) {
-			r->queue[(r->q_head + r->q_len) % QMAX] = r->next_sim;
-			r->q_len++;
-		}
-		r->next_sim++;
+	int64_t done;
+	unsigned free_slots;
+
+	if (frame_end(r, r->next_sim) > now)
+		return;
+	/* Frames next_sim .. done-1 have completed since the last look: the
+	 * free buffers take the oldest of them, the rest are dropped. */
+	done = (now - r->t0 - r->exposure) / r->period + 1;
+	free_slots = r->n_bufs - (unsigned)r->held - r->q_len;
+	for (uint64_t i = r->next_sim; i < (uint64_t)done && free_slots; i++, free_slots--) {
+		r->queue[(r->q_head + r->q_len) % QMAX] = i;
+		r->q_len++;
 	}
+	r->next_sim = (uint64_t)done;
 }
 
 static void render(struct cap_replay *r, uint64_t i)

@@ -16,3 +16,6 @@ foreach(c ${capture_cases})
   add_test(NAME capture.${c} COMMAND test_capture ${c})
   set_tests_properties(capture.${c} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endforeach()
+add_test(NAME capture.replay.fixture_scan COMMAND test_capture replay.fixture_scan
+  ${STATION_SOURCE_DIR}/fixtures/scans/adolescent-mild)
+set_tests_properties(capture.replay.fixture_scan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)

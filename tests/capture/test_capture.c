@@ -377,6 +377,12 @@ static void t_sequence_stale_queue(void)
 		CHECK(res.timing.ambient_exposure_start_ns >= res.timing.start_ns,
 		      "ambient frame older than the sequence");
 	}
+	/* a day without grabbing: still the right frames, at once */
+	r.fk.now += 86400LL * 1000000000;
+	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
+	CHECK(rc == 0, "after a day: %s", res.error);
+	if (rc == 0)
+		check_result(&r, &sc, &res, 10000000);
 	cap_sequence_result_free(&res);
 	rig_close(&r);
 }
@@ -797,6 +803,46 @@ static void t_replay_bad_dir(void)
 	fprintf(stderr, "%s\n", err);
 }
 
+/* A committed fixture scan (fixtures/scans/<name>, rendered by the
+ * simulator): the sequence serves exactly its two frames. */
+static const char *scan_arg;
+
+static int t_replay_fixture_scan(void)
+{
+	char p[1024], err[256];
+	struct stat st;
+	struct rig r;
+	cap_sequence_config sc = { .settle_ms = 15, .n_average = 2 };
+	cap_sequence_result res = { 0 };
+	int rc;
+
+	if (!scan_arg || stat(scan_arg, &st) < 0) {
+		fprintf(stderr, "no fixture scan %s\n", scan_arg ? scan_arg : "(none given)");
+		return 77;
+	}
+	snprintf(tmpdir, sizeof(tmpdir), "%s", scan_arg);
+	snprintf(p, sizeof(p), "%s/ambient.png", scan_arg);
+	CHECK(cvw_image_read(p, &g_amb, err, sizeof(err)) == 0, "%s", err);
+	snprintf(p, sizeof(p), "%s/dots.png", scan_arg);
+	CHECK(cvw_image_read(p, &g_dots, err, sizeof(err)) == 0, "%s", err);
+	if (failures || rig_open(&r, 60, 5000, 500, (cap_replay_fault){ 0, 0 }, 0)) {
+		tmpdir[0] = 0;
+		return 1;
+	}
+	tmpdir[0] = 0; /* not ours: never cleaned up */
+	sc.clock = &r.clock;
+	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
+	CHECK(rc == 0, "%s", res.error);
+	if (rc == 0) {
+		check_result(&r, &sc, &res, 5000000);
+		fprintf(stderr, "%dx%d %d-bit: on %.1f ms\n", res.dots.width, res.dots.height,
+			res.dots.depth, (res.timing.projector_off_ns - res.timing.projector_on_ns) / 1e6);
+	}
+	cap_sequence_result_free(&res);
+	rig_close(&r);
+	return 0;
+}
+
 /* ---- V4L2 conversions ---- */
 
 static void t_v4l2_y10(void)
@@ -1191,6 +1237,7 @@ static const struct tcase cases[] = {
 	{ "projector.on_fraction", t_projector_on_fraction, NULL },
 	{ "replay.by_state", t_replay_by_state, NULL },
 	{ "replay.bad_dir", t_replay_bad_dir, NULL },
+	{ "replay.fixture_scan", NULL, t_replay_fixture_scan },
 	{ "v4l2.y10", t_v4l2_y10, NULL },
 	{ "v4l2.y10p", t_v4l2_y10p, NULL },
 	{ "v4l2.y16_grey", t_v4l2_y16_grey, NULL },
@@ -1210,8 +1257,10 @@ int main(int argc, char **argv)
 			printf("%s\n", cases[i].name);
 		return 0;
 	}
-	if (argc != 2) {
-		fprintf(stderr, "usage: %s CASE | --list\n", argv[0]);
+	if (argc == 3)
+		scan_arg = argv[2];
+	if (argc != 2 && argc != 3) {
+		fprintf(stderr, "usage: %s CASE [SCAN_DIR] | --list\n", argv[0]);
 		return 2;
 	}
 	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
