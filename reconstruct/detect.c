@@ -760,6 +760,38 @@ int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
 	return bi;
 }
 
+/* Fluxes and widths of the dots within r px of dot i (into ring, ring + half). */
+static size_t neighbours(rec_session *s, size_t i, double r, float *flux,
+			 float *sig, size_t cap)
+{
+	const rec_dot *d = &s->dots[i];
+	int gx0 = (int)floor((d->u - r) / s->gcell), gx1 = (int)floor((d->u + r) / s->gcell);
+	int gy0 = (int)floor((d->v - r) / s->gcell), gy1 = (int)floor((d->v + r) / s->gcell);
+	size_t n = 0;
+	int gx, gy;
+
+	gx0 = gx0 < 0 ? 0 : gx0;
+	gy0 = gy0 < 0 ? 0 : gy0;
+	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
+	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
+	for (gy = gy0; gy <= gy1; gy++)
+		for (gx = gx0; gx <= gx1; gx++) {
+			int32_t j;
+
+			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
+				double du = s->dots[j].u - d->u, dv = s->dots[j].v - d->v;
+
+				if ((size_t)j == i || du * du + dv * dv > r * r || n >= cap)
+					continue;
+				flux[n] = (float)s->dots[j].flux;
+				if (sig)
+					sig[n] = (float)s->dots[j].sigma;
+				n++;
+			}
+		}
+	return n;
+}
+
 /*
  * The reference marker: a dot wider than the frame's typical dot whose
  * flux stands far above its neighbours' median, and clearly more than any
@@ -773,30 +805,14 @@ static void find_marker(rec_session *s)
 
 	for (i = 0; i < s->n_dots; i++) {
 		const rec_dot *d = &s->dots[i];
-		int gx0 = (int)floor((d->u - r) / s->gcell), gx1 = (int)floor((d->u + r) / s->gcell);
-		int gy0 = (int)floor((d->v - r) / s->gcell), gy1 = (int)floor((d->v + r) / s->gcell);
-		size_t n = 0;
-		int gx, gy;
+		size_t n;
 		double ratio;
 
-		gx0 = gx0 < 0 ? 0 : gx0;
-		gy0 = gy0 < 0 ? 0 : gy0;
-		gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
-		gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-		for (gy = gy0; gy <= gy1; gy++)
-			for (gx = gx0; gx <= gx1; gx++) {
-				int32_t j;
-
-				for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
-					double du = s->dots[j].u - d->u, dv = s->dots[j].v - d->v;
-
-					if ((size_t)j != i && du * du + dv * dv <= r * r &&
-					    n < s->ring_cap)
-						s->ring[n++] = (float)s->dots[j].flux;
-				}
-			}
 		/* the marker is larger as well as brighter */
-		if (n < 3 || d->sigma < 1.3 * s->sum.dot_sigma)
+		if (d->sigma < 1.3 * s->sum.dot_sigma)
+			continue;
+		n = neighbours(s, i, r, s->ring, NULL, s->ring_cap);
+		if (n < 3)
 			continue;
 		ratio = d->flux / rec_select(s->ring, n, n / 2);
 		if (ratio > best) {
@@ -814,6 +830,44 @@ static void find_marker(rec_session *s)
 		s->sum.marker_found = 1;
 		s->sum.marker_u = s->dots[bi].u;
 		s->sum.marker_v = s->dots[bi].v;
+	}
+}
+
+/*
+ * Two dots too close to separate (under ~2 px) make one blob that is
+ * brighter and wider than its neighbours, with a centre between the two:
+ * dropped (the marker excepted).
+ */
+static void drop_merged(rec_session *s)
+{
+	const size_t half = s->ring_cap / 2;
+	double r = 2.6 * s->pitch_px;
+	size_t i, k = 0;
+
+	for (i = 0; i < s->n_dots; i++) {
+		const rec_dot *d = &s->dots[i];
+		size_t n;
+
+		s->comp_mark[i] = 0;
+		if (d->marker)
+			continue;
+		n = neighbours(s, i, r, s->ring, s->ring + half, half);
+		if (n < 3)
+			continue;
+		if (d->flux > 1.3 * rec_select(s->ring, n, n / 2) &&
+		    d->sigma > 1.1 * rec_select(s->ring + half, n, n / 2))
+			s->comp_mark[i] = 1;
+	}
+	for (i = 0; i < s->n_dots; i++) {
+		if (s->comp_mark[i]) {
+			s->sum.n_rej_touching++;
+			continue;
+		}
+		s->dots[k++] = s->dots[i];
+	}
+	if (k != s->n_dots) {
+		s->n_dots = k;
+		rec_hash_build(s);
 	}
 }
 
@@ -1024,8 +1078,12 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 				s->sum.n_rej_faint++;
 				continue;
 			}
-			/* far wider than the rest: merged or smeared blobs */
-			if (s->dots[i].sigma > s->o.max_sigma_ratio * s->sum.dot_sigma) {
+			/*
+			 * far wider than the rest: merged or smeared blobs;
+			 * far narrower than the optics allow: noise, hot pixels
+			 */
+			if (s->dots[i].sigma > s->o.max_sigma_ratio * s->sum.dot_sigma ||
+			    s->dots[i].sigma < 0.55 * s->sum.dot_sigma) {
 				s->sum.n_rej_shape++;
 				continue;
 			}
@@ -1053,6 +1111,8 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	if (s->pitch_px > 1e8)
 		s->pitch_px = 4.0 * s->gcell;
 	find_marker(s);
+	drop_merged(s);
+	n = s->n_dots;
 	s->sum.n_dots = n;
 	s->sum.n_status[REC_DOT_UNLABELLED] = n;
 	return 0;

@@ -59,6 +59,7 @@ struct rec_session {
 	float *tmp;           /* dot_cap floats, medians over dots */
 	float *win;           /* REC_WIN_MAX^2: a dot's window */
 	float *dot_bg;        /* dot_cap: each dot's ring background */
+	uint8_t *comp_mark;   /* dot_cap: scratch flags */
 	int32_t *dot_group;   /* dot_cap: first dot of its touching group, or -1 */
 	double *dot_amp;      /* dot_cap: Gaussian amplitude (groups), NaN = failed */
 

@@ -39,7 +39,7 @@ void rec_opts_default(rec_opts *o)
 	o->tile = 64;
 	o->thresh_sigma = 3.5;
 	o->peak_sigma = 5.0;
-	o->min_noise = 0.5;
+	o->min_noise = 1.0;
 	o->min_area = 3;
 	o->max_area = 2500;
 	o->max_elongation = 3.0;
@@ -159,6 +159,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
 	ALLOC(s->dot_bg, dot_cap);
+	ALLOC(s->comp_mark, dot_cap);
 	ALLOC(s->dot_group, dot_cap);
 	ALLOC(s->dot_amp, dot_cap);
 	ALLOC(s->win, (size_t)REC_WIN_MAX * REC_WIN_MAX);
@@ -210,6 +211,7 @@ void rec_session_free(rec_session *s)
 	free(s->ring);
 	free(s->tmp);
 	free(s->dot_bg);
+	free(s->comp_mark);
 	free(s->dot_group);
 	free(s->dot_amp);
 	free(s->win);
