@@ -547,6 +547,47 @@ static void miss_checks(rec_session *s, size_t m)
 			unassign(s, i, REC_DOT_MISS);
 }
 
+/*
+ * A wall dot aliased onto the subject's edge keeps the wall's brightness,
+ * while the subject's own edge dots dim as the surface turns away: an
+ * edge dot (fewer than four labelled grid neighbours) much brighter than
+ * every labelled neighbour is dropped, until none is left.
+ */
+static void flux_checks(rec_session *s, size_t m)
+{
+	int changed = 1, pass;
+	size_t i;
+
+	for (pass = 0; pass < 8 && changed; pass++) {
+		changed = 0;
+		for (i = 0; i < s->n_dots; i++) {
+			int r = s->dots[i].row, c = s->dots[i].col, k, nb = 0;
+			double fmax_nb = 0;
+
+			if (r < 0 || i == m)
+				continue;
+			for (k = 0; k < 4; k++) {
+				int rr = r + nb4[k][0], cc = c + nb4[k][1];
+				int32_t j;
+
+				if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+					continue;
+				j = s->label_dot[(size_t)rr * s->cols + cc];
+				if (j < 0 || s->dots[j].marker)
+					continue;
+				nb++;
+				if (s->dots[j].flux > fmax_nb)
+					fmax_nb = s->dots[j].flux;
+			}
+			if (nb < 4 && nb > 0 &&
+			    s->dots[i].flux > s->o.edge_flux_ratio * fmax_nb) {
+				unassign(s, i, REC_DOT_AMBIGUOUS);
+				changed = 1;
+			}
+		}
+	}
+}
+
 /* Breadth-first growth over the grid from the dots already in the queue. */
 static void grow(rec_session *s, size_t head, size_t tail)
 {
@@ -624,6 +665,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 			unassign(s, i, REC_DOT_AMBIGUOUS);
 	}
 	miss_checks(s, m);
+	flux_checks(s, m);
 	/* dots hanging on a single lattice link */
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->dots[i].row < 0 || i == m)

@@ -88,6 +88,8 @@ typedef struct rec_opts {
 	double max_miss_mm;      /* camera ray / projector ray miss: above = mislabel */
 	double miss_ratio;       /* a miss above ratio x the frame's median: mislabel */
 	double miss_floor_mm;    /* ... but never below this */
+	double edge_flux_ratio;  /* an edge dot brighter than this x every labelled
+				  * neighbour is taken for an aliased wall dot */
 	double max_step_mm;      /* depth change between grid neighbours, mm */
 	double search_px;        /* match radius around a predicted dot, px (0: auto) */
 	size_t min_component;    /* smallest lattice part kept as subject */

@@ -50,6 +50,7 @@ void rec_opts_default(rec_opts *o)
 	o->max_miss_mm = 0.25;
 	o->miss_ratio = 6;
 	o->miss_floor_mm = 0.03;
+	o->edge_flux_ratio = 1.6;
 	o->max_step_mm = 25;
 	o->search_px = 0;
 	o->min_component = 20;
@@ -84,7 +85,7 @@ static int opts_check(const rec_opts *o, char *err, size_t err_len)
 	    o->peak_sigma <= 0 || o->min_area < 1 || o->max_area < o->min_area ||
 	    o->max_elongation < 1 || o->max_sigma_ratio < 1 || o->marker_ratio <= 1 ||
 	    o->depth_min <= 0 || o->depth_max <= o->depth_min ||
-	    o->max_miss_mm <= 0 || o->miss_ratio < 1 || o->miss_floor_mm < 0 || o->max_step_mm <= 0 || o->search_px < 0) {
+	    o->max_miss_mm <= 0 || o->miss_ratio < 1 || o->miss_floor_mm < 0 || o->edge_flux_ratio <= 1 || o->max_step_mm <= 0 || o->search_px < 0) {
 		snprintf(err, err_len, "reconstruction options out of range");
 		return -EINVAL;
 	}
