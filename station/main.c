@@ -17,6 +17,7 @@ static const st_command commands[] = {
 	{ "edit-boundary", "correct the boundary: delete/insert points and lines (thesis 3.5.4)", st_cmd_edit_boundary },
 	{ "model", "the whole package: boundary, triangulate, export", st_cmd_model },
 	{ "view", "show the shaded surface, or --snapshot it to a PNG (thesis A.3)", st_cmd_view },
+	{ "preview", "live camera view with the detected dots, for placing the subject", st_cmd_preview },
 	{ "capture", "capture a visit (through stationd, or --replay DIR in-process)", st_cmd_capture },
 	{ "list", "list the visits of the store (SQLite index)", st_cmd_list },
 	{ "devices", "cameras (V4L2, libcamera) and GPIO chips/lines found", st_cmd_devices },

@@ -43,6 +43,7 @@ int st_cmd_list(int argc, char **argv);
 int st_cmd_devices(int argc, char **argv);
 int st_cmd_view(int argc, char **argv);
 int st_cmd_edit_boundary(int argc, char **argv);
+int st_cmd_preview(int argc, char **argv);
 
 /*
  * Atomic file output: write through `writer` to a temporary file in the

@@ -34,11 +34,11 @@ endforeach()
 add_executable(viewer_fixture make_fixture.c synth.c)
 target_link_libraries(viewer_fixture PRIVATE surface m)
 set(viewer_cmd_cases view_bad_input view_no_display edit_script edit_refused edit_bad_input)
-set(viewer_cmd_egl_cases view_snapshot edit_snapshot)
+set(viewer_cmd_egl_cases view_snapshot edit_snapshot preview)
 foreach(c ${viewer_cmd_cases} ${viewer_cmd_egl_cases})
   add_test(NAME viewer.cmd.${c}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmd_test.sh ${c} $<TARGET_FILE:station>
-            $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/cmd)
+            $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/cmd ${STATION_SOURCE_DIR})
   set_tests_properties(viewer.cmd.${c} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endforeach()
 foreach(c ${viewer_cmd_egl_cases})

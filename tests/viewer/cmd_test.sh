@@ -1,9 +1,9 @@
 #!/bin/sh
-# viewer command tests: cmd_test.sh CASE STATION FIXTURE_TOOL WORKDIR
+# viewer command tests: cmd_test.sh CASE STATION FIXTURE_TOOL WORKDIR [SRCDIR]
 # Runs `station view` / `station edit-boundary` on the fixture models and
 # checks exit codes, messages and the files written.
 set -u
-case_name=$1 station=$2 fixture=$3 work=$4
+case_name=$1 station=$2 fixture=$3 work=$4 src=${5:-}
 dir=$work/$case_name
 rm -rf "$dir" && mkdir -p "$dir" || exit 1
 "$fixture" "$dir" || { echo "fixture failed"; exit 1; }
@@ -112,6 +112,23 @@ edit_snapshot)
 	expect 0 "$station" edit-boundary lattice --script e.txt --snapshot ed.png --size 640x560 -n
 	[ "$(png_size ed.png)" = "640x560" ] || fail "size"
 	[ -e lattice.final_bound ] && fail "dry run wrote"
+	;;
+preview)
+	scan=$src/fixtures/scans/adolescent-normal
+	[ -f "$scan/dots.png" ] || { echo "SKIP: no $scan"; exit 77; }
+	expect 0 "$station" preview --replay "$scan" --snapshot pv.png --size 640x426
+	[ "$(png_size pv.png)" = "640x426" ] || fail "size $(png_size pv.png)"
+	grep -q "DOTS, MARKER OK (NO CALIBRATION)" err.txt || fail "status without calibration"
+	"$station" calibrate station "$src/fixtures/calib/std" -o calib.yml >/dev/null 2>&1 || fail "calibrate"
+	expect 0 "$station" preview --replay "$scan" --calib calib.yml --frames 2 --snapshot pv2.png
+	grep -q "POINTS, MARKER OK - WELL PLACED" err.txt || fail "status with calibration"
+	cmp -s pv.png pv2.png && fail "labels not shown"
+	expect 3 "$station" preview --replay "$dir/nonexistent" --snapshot x.png
+	grep -q "nonexistent" err.txt || fail "missing scan not named"
+	expect 3 "$station" preview --replay "$scan" --calib "$dir/none.yml" --snapshot x.png
+	grep -q "none.yml" err.txt || fail "missing calibration not named"
+	expect 5 env -u DISPLAY -u WAYLAND_DISPLAY "$station" preview --replay "$scan"
+	expect 2 "$station" preview
 	;;
 *)
 	fail "no case $case_name"
