@@ -80,6 +80,7 @@ struct surf_mclain {
 	uint32_t *cstart; /* n_cells + 1 */
 	int gx, gy;
 	double x0, y0, x1, y1, ix, iy;
+	double cw, ch; /* cell width and height (0 with ix, iy 0) */
 
 	/* the line list: a queue (append at the tail, pop at the head) and
 	 * the hash set of the open lines (O(1) search and delete) */
@@ -286,6 +287,8 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	/* Overflowing w (1e308 spreads) leaves ix = 0: one column, still right. */
 	m->ix = w > 0.0 && isfinite(w) ? m->gx / w : 0.0;
 	m->iy = h > 0.0 && isfinite(h) ? m->gy / h : 0.0;
+	m->cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
+	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
 }
 
 /* Fills the grid (set up before) with the used points m->used[0..n). */
@@ -411,30 +414,57 @@ static box halfplane_box(const surf_mclain *m, const double *pu,
  * the rounding of the centre and radius. Leaves `b` alone when the circle
  * is too ill-conditioned to bound safely.
  */
-static void circle_narrow(const surf_mclain *m, const double *pu,
-			  const double *pv, const double *pp, double orient,
-			  box *b)
+/*
+ * The circle through u, v, p (p strictly left of u->v; orient its
+ * orientation value): centre, radius and a margin bounding the rounding of
+ * both (relative 1e-9, plus the conditioning of near-collinear triples and
+ * the absolute rounding of large coordinates). Returns 0 when the triple is
+ * too ill-conditioned to bound.
+ */
+static int circle_of(const double *pu, const double *pv, const double *pp,
+		     double orient, double *ccx, double *ccy, double *cr,
+		     double *cm)
 {
 	double d1x = pv[0] - pu[0], d1y = pv[1] - pu[1];
 	double d2x = pp[0] - pu[0], d2y = pp[1] - pu[1];
 	double l1 = d1x * d1x + d1y * d1y, l2 = d2x * d2x + d2y * d2y;
-	double den = 2.0 * orient;
+	/* the float cross product, not the predicate's value (whose
+	 * magnitude is only approximate once it leaves the filter); its
+	 * error is within the margin wherever cond is accepted */
+	double cross = d1x * d2y - d1y * d2x;
+	double den = 2.0 * cross;
 	double ox = (d2y * l1 - d1y * l2) / den;
 	double oy = (d1x * l2 - d2x * l1) / den;
 	double r = sqrt(ox * ox + oy * oy);
-	double cond = sqrt(l1 * l2) / fabs(orient);
+	double cond = sqrt(l1 * l2) / fabs(cross);
 	double margin, cx, cy;
-	box c;
 
-	if (!isfinite(r) || !isfinite(cond) || cond > 1e6)
-		return;
+	if (!(orient > 0.0) || !(cross > 0.0) || !isfinite(r) ||
+	    !isfinite(cond) || cond > 1e6)
+		return 0;
 	cx = pu[0] + ox;
 	cy = pu[1] + oy;
 	margin = r * (1e-9 + 256.0 * 1.1102230246251565e-16 * cond * cond) +
 		 1e-14 * (fabs(pu[0]) + fabs(pu[1]) + fabs(cx) + fabs(cy));
 	if (!isfinite(margin))
-		return;
-	r += margin;
+		return 0;
+	*ccx = cx;
+	*ccy = cy;
+	*cr = r;
+	*cm = margin;
+	return 1;
+}
+
+/*
+ * Narrows `b` to the cells meeting the circle (centre cx, cy, radius r:
+ * the circle through u, v and the best point, widened by a margin that
+ * covers the rounding of its computation).
+ */
+static void circle_narrow(const surf_mclain *m, double cx, double cy, double r,
+			  box *b)
+{
+	box c;
+
 	c.i0 = cell_x(m, cx - r);
 	c.i1 = cell_x(m, cx + r);
 	c.j0 = cell_y(m, cy - r);
@@ -461,6 +491,10 @@ typedef struct search {
 	double best_orient;
 	size_t n_ties;
 	int changed;
+	double dx, dy; /* v - u */
+	int has_circ; /* the best point's circle, for pruning cells */
+	double ccx, ccy, cr, cm;
+	double rout2, rin2; /* surely outside beyond, surely inside within */
 } search;
 
 #ifdef MCLAIN_STATS
@@ -471,7 +505,7 @@ static size_t st_cells, st_pts, st_rings, st_edges, st_front;
 #define STAT(x) ((void)0)
 #endif
 
-static void scan_cell(surf_mclain *m, search *s, int ci, int cj)
+static inline void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
 	size_t c = (size_t)cj * m->gx + ci;
 	uint32_t end = m->cstart[c + 1];
@@ -481,28 +515,50 @@ static void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 	/* Skip a cell wholly right of the line: test its corner furthest to
 	 * the left, on the cell widened by 1 % (covers all rounding). */
 	if (m->ix > 0.0 && m->iy > 0.0) {
-		double dx = s->pv[0] - s->pu[0], dy = s->pv[1] - s->pu[1];
-		double cw = 1.0 / m->ix, ch = 1.0 / m->iy;
+		double dx = s->dx, dy = s->dy, cw = m->cw, ch = m->ch;
 		double x = m->x0 + (dy < 0.0 ? ci + 1.01 : ci - 0.01) * cw;
 		double y = m->y0 + (dx > 0.0 ? cj + 1.01 : cj - 0.01) * ch;
 
 		if (dx * (y - s->pu[1]) - dy * (x - s->pu[0]) < 0.0)
 			return;
+		/* Skip a cell the best circle does not reach. */
+		if (s->has_circ) {
+			double x0 = m->x0 + (ci - 0.01) * cw, x1 = x0 + 1.02 * cw;
+			double y0 = m->y0 + (cj - 0.01) * ch, y1 = y0 + 1.02 * ch;
+			double ex = x0 > s->ccx ? x0 - s->ccx :
+				    s->ccx > x1 ? s->ccx - x1 : 0.0;
+			double ey = y0 > s->ccy ? y0 - s->ccy :
+				    s->ccy > y1 ? s->ccy - y1 : 0.0;
+
+			if (ex * ex + ey * ey > s->cr * s->cr)
+				return;
+		}
 	}
 	STAT(st_cells++);
 	STAT(st_pts += end - m->cstart[c]);
 
 	for (uint32_t q = m->cstart[c]; q < end; q++) {
 		const double *pq = m->xy + 2 * (size_t)q;
-		double o, ic;
+		double o, ic, d2;
 
 		if (q == s->u || q == s->v)
 			continue;
+		/* Against the best circle first: the float distance to its centre
+		 * decides whenever it is clear of the margin, the exact in-circle
+		 * test otherwise (always for cocircular points). */
+		d2 = -1.0;
+		if (s->has_circ) {
+			double ex = pq[0] - s->ccx, ey = pq[1] - s->ccy;
+
+			d2 = ex * ex + ey * ey;
+			if (d2 > s->rout2)
+				continue;
+		}
 		o = surf_orient2d_fast(s->pu, s->pv, pq);
 		if (!(o > 0.0))
 			continue;
 		ic = 1.0;
-		if (s->best != SURF_NONE) {
+		if (s->best != SURF_NONE && !(d2 >= 0.0 && d2 < s->rin2)) {
 			ic = surf_incircle(s->pu, s->pv,
 					   m->xy + 2 * (size_t)s->best, pq);
 			if (ic < 0.0)
@@ -520,6 +576,15 @@ static void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 		m->ties[0] = q;
 		s->n_ties = 1;
 		s->changed = 1;
+		s->has_circ = circle_of(s->pu, s->pv, pq, o, &s->ccx, &s->ccy,
+					&s->cr, &s->cm);
+		if (s->has_circ) {
+			double ro = s->cr + 2.0 * s->cm, ri = s->cr - 2.0 * s->cm;
+
+			s->rout2 = ro * ro;
+			s->rin2 = ri > 0.0 ? ri * ri : 0.0;
+			s->cr = s->cr + s->cm;
+		}
 	}
 }
 
@@ -545,6 +610,9 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	s.best = SURF_NONE;
 	s.best_orient = 0.0;
 	s.n_ties = 0;
+	s.has_circ = 0;
+	s.dx = s.pv[0] - s.pu[0];
+	s.dy = s.pv[1] - s.pu[1];
 	lim.i0 = lim.j0 = 0;
 	lim.i1 = m->gx - 1;
 	lim.j1 = m->gy - 1;
@@ -580,10 +648,8 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 			for (int j = a; j <= b; j++)
 				scan_cell(m, &s, ihi, j);
 
-		if (s.changed)
-			circle_narrow(m, s.pu, s.pv,
-				      m->xy + 2 * (size_t)s.best,
-				      s.best_orient, &lim);
+		if (s.changed && s.has_circ)
+			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
 		/* Nothing near: bound the search by the half-plane (a hull
 		 * line searches only the sliver of grid left of it). */
 		if (R == 1 && s.best == SURF_NONE) {
