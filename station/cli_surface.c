@@ -88,6 +88,7 @@ int st_stage_boundary(const char *points, const char *out,
 	    (method == ST_BOUNDARY_AUTO && st_file_exists(labels_path))) {
 		int e;
 
+		const char *why;
 		size_t k;
 
 		rc = st_file_load_labels(labels_path, n, &labels);
@@ -100,20 +101,21 @@ int st_stage_boundary(const char *points, const char *out,
 		e = surf_boundary_from_labels(pts, labels, n, idx,
 					      surf_boundary_bound(n), &h);
 		ms = st_file_now_ms() - t0;
+		why = e == SURF_E_DUPLICATE ? "two points carry the same label" :
+					      surf_strerror(e);
 		if (e == 0) {
 			used_labels = 1;
 			printf("%s: from the labels' outer contour: %zu vertices "
 			       "(%.2f ms)\n", out, h, ms);
 		} else if (method == ST_BOUNDARY_LABELS) {
 			fprintf(stderr, "%s: %s: no boundary from the labels: %s\n",
-				st_progname, labels_path, surf_strerror(e));
+				st_progname, labels_path, why);
 			rc = ST_EXIT_FAIL;
 			goto out;
 		} else {
 			fprintf(stderr,
 				"%s: %s: no boundary from the labels (%s); using the "
-				"thesis method\n", st_progname, labels_path,
-				surf_strerror(e));
+				"thesis method\n", st_progname, labels_path, why);
 		}
 	}
 	if (!used_labels) {

@@ -76,6 +76,15 @@ exists)
 	run 0 "$station" boundary A --new-version
 	[ -s A.boundary.2 ] || fail "no A.boundary.2"
 	run 0 "$station" boundary A --force
+	run 4 "$station" boundary A -o no-such-dir/A.boundary
+	grep -q "no-such-dir/A.boundary: cannot create temporary file" err.txt || fail "unwritable output"
+	ls no-such-dir 2>/dev/null && fail "something was written"
+	# two points with one label: the thesis method takes over, saying so
+	sed -i '2s/.*/0 0/;3s/.*/0 0/' A.labels
+	run 0 "$station" boundary A --force
+	grep -q "A.labels: no boundary from the labels (two points carry the same label); using the thesis method" err.txt ||
+		fail "no fallback message"
+	run 1 "$station" boundary A --force --from-labels
 	;;
 bad_points)
 	sed -i '5s/.*/1.0 nan 3.0/' A
