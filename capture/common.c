@@ -22,6 +22,8 @@ const char *cap_strerror(int err)
 	}
 	if (err <= -6000 && err > -7000)
 		return cvw_strerror(err);
+	if (err == 0)
+		return "success";
 	if (err < 0 && err > -4096)
 		return strerror(-err);
 	return "unknown error";

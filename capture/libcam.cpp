@@ -312,14 +312,16 @@ static int open_impl(const cap_lc_config *cfg, cap_lc **out, std::string &why)
 	lc->info.fourcc = sc.pixelFormat.fourcc();
 	if (cfg->fps > 0)
 		lc->info.frame_period_ns = (int64_t)(1e9 / cfg->fps + 0.5);
-	if (cfg->exposure_us > 0) {
-		lc->pending.set(controls::AeEnable, false);
-		lc->pending.set(controls::ExposureTime, (int32_t)cfg->exposure_us);
-	}
-	if (cfg->gain > 0) {
-		lc->pending.set(controls::AeEnable, false);
-		lc->pending.set(controls::AnalogueGain, (float)cfg->gain);
-	}
+	const ControlInfoMap &cim = lc->camera->controls();
+	/* find(), not count(): ControlInfoMap::count(id) only consults the
+	 * id map, which names every control libcamera knows. */
+	lc->info.have_exposure = cim.find(controls::ExposureTime.id()) != cim.end();
+	lc->info.have_gain = cim.find(controls::AnalogueGain.id()) != cim.end();
+	lc->info.have_ae = cim.find(controls::AeEnable.id()) != cim.end();
+	if (cfg->exposure_us > 0)
+		cap_lc_set_exposure(lc.get(), cfg->exposure_us);
+	if (cfg->gain > 0)
+		cap_lc_set_gain(lc.get(), cfg->gain);
 	*out = lc.release();
 	return 0;
 }
@@ -544,7 +546,13 @@ int cap_lc_wait(struct cap_lc *lc, int timeout_ms, cap_lc_frame *f)
 int cap_lc_set_exposure(struct cap_lc *lc, int64_t us)
 {
 	try {
-		lc->pending.set(controls::AeEnable, false);
+		if (!lc->info.have_exposure) {
+			snprintf(lc->err, sizeof(lc->err),
+				 "libcamera %s: no ExposureTime control", lc->id_str.c_str());
+			return -ENOTSUP;
+		}
+		if (lc->info.have_ae)
+			lc->pending.set(controls::AeEnable, false);
 		lc->pending.set(controls::ExposureTime, (int32_t)us);
 		return 0;
 	} catch (...) {
@@ -555,7 +563,13 @@ int cap_lc_set_exposure(struct cap_lc *lc, int64_t us)
 int cap_lc_set_gain(struct cap_lc *lc, double gain)
 {
 	try {
-		lc->pending.set(controls::AeEnable, false);
+		if (!lc->info.have_gain) {
+			snprintf(lc->err, sizeof(lc->err),
+				 "libcamera %s: no AnalogueGain control", lc->id_str.c_str());
+			return -ENOTSUP;
+		}
+		if (lc->info.have_ae)
+			lc->pending.set(controls::AeEnable, false);
 		lc->pending.set(controls::AnalogueGain, (float)gain);
 		return 0;
 	} catch (...) {

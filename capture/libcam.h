@@ -41,6 +41,7 @@ typedef struct cap_lc_info {
 	unsigned stride;
 	uint32_t fourcc;
 	int64_t frame_period_ns; /* 0 unknown */
+	int have_exposure, have_gain, have_ae; /* the camera offers the control */
 } cap_lc_info;
 
 /* A completed request's buffer: borrowed until cap_lc_requeue / stop / close. */
@@ -68,7 +69,8 @@ int cap_lc_fd(const struct cap_lc *lc);
 int cap_lc_wait(struct cap_lc *lc, int timeout_ms, cap_lc_frame *frame);
 /* Requeues the request of the last frame (no-op if none is held). */
 int cap_lc_requeue(struct cap_lc *lc);
-/* Controls applied from the next queued request on. */
+/* Controls applied from the next queued request on; -ENOTSUP if the
+ * camera does not offer them (controls a camera lacks are never sent). */
 int cap_lc_set_exposure(struct cap_lc *lc, int64_t exposure_us);
 int cap_lc_set_gain(struct cap_lc *lc, double gain);
 const char *cap_lc_error(const struct cap_lc *lc);

@@ -136,6 +136,8 @@ static int lcb_set_exposure(cap_camera *cam, int64_t us)
 {
 	int rc = cap_lc_set_exposure(cam->libcam->lc, us);
 
+	if (rc)
+		copy_err(cam);
 	if (rc == 0) {
 		cam->libcam->exposure_us = us;
 		cam->info.exposure_us = us;
@@ -147,6 +149,8 @@ static int lcb_set_gain(cap_camera *cam, double gain)
 {
 	int rc = cap_lc_set_gain(cam->libcam->lc, gain);
 
+	if (rc)
+		copy_err(cam);
 	if (rc == 0)
 		cam->info.gain = gain;
 	return rc;
@@ -228,7 +232,7 @@ int cap_libcamera_open(cap_camera *cam, const cap_camera_config *cfg,
 			goto err_close;
 		}
 	}
-	l->exposure_us = cfg->exposure_us;
+	l->exposure_us = l->li.have_exposure && cfg->exposure_us > 0 ? cfg->exposure_us : 0;
 	cam->libcam = l;
 	cam->ops = &lcb_ops;
 	snprintf(cam->info.name, sizeof(cam->info.name), "%s", l->li.model);
@@ -239,8 +243,8 @@ int cap_libcamera_open(cap_camera *cam, const cap_camera_config *cfg,
 	cam->info.fourcc = l->li.fourcc;
 	cam->info.bit_depth = 8;
 	cam->info.frame_period_ns = l->li.frame_period_ns;
-	cam->info.exposure_us = cfg->exposure_us > 0 ? cfg->exposure_us : 0;
-	cam->info.gain = cfg->gain > 0 ? cfg->gain : 0;
+	cam->info.exposure_us = l->exposure_us;
+	cam->info.gain = l->li.have_gain && cfg->gain > 0 ? cfg->gain : 0;
 	snprintf(cam->err, sizeof(cam->err), "no error");
 	return 0;
 

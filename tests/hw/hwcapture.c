@@ -470,7 +470,15 @@ static int libcam(void)
 	for (int i = 0; i < 4; i++)
 		fc[i] = (char)(info.fourcc >> (8 * i));
 	fc[4] = 0;
-	printf("  camera %s (%s) %dx%d %s\n", info.name, info.bus, info.width, info.height, fc);
+	printf("  camera %s (%s) %dx%d %s, exposure %lld us, gain %g\n", info.name, info.bus,
+	       info.width, info.height, fc, (long long)info.exposure_us, info.gain);
+	int erc = cap_camera_set_exposure(cam, 5000);
+	printf("  set_exposure: %s (%s)\n", cap_strerror(erc), erc ? cap_camera_error(cam) : "");
+	if (erc && erc != -ENOTSUP)
+		fail("set_exposure: %s", cap_camera_error(cam));
+	/* vimc's sensor has no exposure control: none may be claimed */
+	if (!erc || info.exposure_us)
+		fail("vimc has no ExposureTime, but exposure %lld us was set", (long long)info.exposure_us);
 	if (cap_camera_start(cam))
 		fail("%s", cap_camera_error(cam));
 	for (int k = 0; !bad && k < 5; k++) {
