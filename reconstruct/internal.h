@@ -76,6 +76,7 @@ struct rec_session {
 	/* labelling (sessions with a calibration) */
 	int rows, cols;
 	size_t n_labels;
+	int use_rays;         /* projector rays from the ray table (where valid) */
 	double *pray;         /* n_labels x 6: projector ray origin, dir (station) */
 	uint8_t *pray_ok;
 	double *cray;         /* dot_cap x 6: camera ray of each dot (station) */

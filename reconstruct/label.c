@@ -59,11 +59,24 @@ int rec_label_alloc(rec_session *s)
 	    !s->cray || !s->comp_of || !s->dot_depth || !s->dot_miss ||
 	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand)
 		return -ENOMEM;
+	/*
+	 * The ray table where it is valid, if the calibration found it better
+	 * than the projector model on its held-out pose (auto), or as told.
+	 */
+	s->use_rays = s->o.ray_table > 0 ||
+		      (s->o.ray_table < 0 && st->rays &&
+		       st->figures.holdout_rays_mm > 0 &&
+		       (!(st->figures.holdout_model_mm > 0) ||
+			st->figures.holdout_rays_mm < st->figures.holdout_model_mm));
 	for (i = 0; i < s->n_labels; i++) {
 		int r = (int)(i / s->cols), c = (int)(i % s->cols);
 
-		ret = calib_projector_ray(st, r, c, s->pray + 6 * i,
-					  s->pray + 6 * i + 3);
+		if (s->use_rays)
+			ret = calib_projector_ray(st, r, c, s->pray + 6 * i,
+						  s->pray + 6 * i + 3);
+		else
+			ret = calib_projector_ray_model(st, r, c, s->pray + 6 * i,
+							s->pray + 6 * i + 3);
 		s->pray_ok[i] = ret == 0;
 	}
 	if (s->st->projector.marker_row < 0 ||
@@ -746,6 +759,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 	else
 		s->sum.depth_lo_mm = s->sum.depth_hi_mm = 0;
 	s->sum.n_labelled = n_lab;
+	s->sum.used_ray_table = s->use_rays;
 	s->sum.n_points = s->n_points;
 	if (tail < s->o.min_component)
 		return CALIB_E_LABEL;

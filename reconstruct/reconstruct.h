@@ -85,6 +85,10 @@ typedef struct rec_opts {
 				  * reject such blobs, neither centre is sure */
 	/* labelling and triangulation */
 	double depth_min, depth_max; /* working range, camera depth, mm */
+	int ray_table;           /* 1: the calibration's per-dot rays where valid;
+				  * 0: the projector model for every dot; -1
+				  * (default): the rays if the calibration's
+				  * held-out 3-D error was lower with them */
 	double max_miss_mm;      /* camera ray / projector ray miss: above = mislabel */
 	double miss_ratio;       /* a miss above ratio x the frame's median: mislabel */
 	double miss_floor_mm;    /* ... but never below this */
@@ -129,6 +133,7 @@ typedef struct rec_summary {
 	double miss_rms_mm, miss_max_mm; /* over the points */
 	double miss_median_mm;   /* over the labelled dots, before the miss checks */
 	double depth_lo_mm, depth_hi_mm; /* depth range of the points */
+	int used_ray_table;      /* 1 if the per-dot ray table was used */
 } rec_summary;
 
 /*

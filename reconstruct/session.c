@@ -45,6 +45,7 @@ void rec_opts_default(rec_opts *o)
 	o->max_elongation = 3.0;
 	o->max_sigma_ratio = 2.5;
 	o->marker_ratio = 1.8;
+	o->ray_table = -1;
 	o->depth_min = 800;
 	o->depth_max = 2500;
 	o->max_miss_mm = 0.25;

@@ -106,7 +106,8 @@ static void summary(const rec_result *res, const char *out)
 		printf("marker          at (%.2f, %.2f)\n", m->marker_u, m->marker_v);
 	else
 		printf("marker          not found\n");
-	printf("labelled        %zu\n", m->n_labelled);
+	printf("labelled        %zu (projector rays: %s)\n", m->n_labelled,
+	       m->used_ray_table ? "calibration's ray table" : "projector model");
 	for (k = 0; k < REC_DOT_N_STATUS; k++)
 		if (k != REC_DOT_POINT && m->n_status[k])
 			printf("  not kept      %zu: %s\n", m->n_status[k],

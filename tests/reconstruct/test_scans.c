@@ -145,6 +145,7 @@ int test_scan_main(int argc, char **argv)
 {
 	const char *dir = NULL, *calib_path = NULL, *dump = NULL;
 	double rms_max = -1, min_points = 0.9;
+	rec_opts opts;
 	int use_meta = 0, i, ret, fail = 0, k;
 	char path[4096], err[512] = "";
 	calib_station st;
@@ -155,9 +156,16 @@ int test_scan_main(int argc, char **argv)
 	rec_result res;
 	truth_score sc;
 
+	rec_opts_default(&opts);
 	for (i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--calib") && i + 1 < argc)
 			calib_path = argv[++i];
+		else if (!strcmp(argv[i], "--no-ray-table"))
+			opts.ray_table = 0;
+		else if (!strcmp(argv[i], "--miss-ratio") && i + 1 < argc)
+			opts.miss_ratio = atof(argv[++i]);
+		else if (!strcmp(argv[i], "--miss-floor") && i + 1 < argc)
+			opts.miss_floor_mm = atof(argv[++i]);
 		else if (!strcmp(argv[i], "--dump") && i + 1 < argc)
 			dump = argv[++i];
 		else if (!strcmp(argv[i], "--meta-calib"))
@@ -202,7 +210,7 @@ int test_scan_main(int argc, char **argv)
 	}
 	ret = rec_session_new(&st, dots.width, dots.height,
 			      2 * (size_t)st.projector.rows * st.projector.cols + 4096,
-			      NULL, &s, err, sizeof(err));
+			      &opts, &s, err, sizeof(err));
 	if (ret) {
 		fprintf(stderr, "scan: session: %s\n", err);
 		return 1;
@@ -246,8 +254,9 @@ int test_scan_main(int argc, char **argv)
 	printf("  labelling: %zu points, %zu mislabels, %zu wall points; %zu of %zu subject dots reconstructed (%.1f %%)\n",
 	       sc.n_points, sc.n_mislabel, sc.n_wall_points, sc.n_subject_points,
 	       sc.n_subject, sc.n_subject ? 100.0 * sc.n_subject_points / sc.n_subject : 0);
-	printf("  3-D: RMS %.4f mm, max %.3f mm over the back; ray miss RMS %.4f mm\n",
-	       sc.rms_3d, sc.max_3d, res.summary.miss_rms_mm);
+	printf("  3-D: RMS %.4f mm, max %.3f mm over the back (mean error %.3f %.3f %.3f mm); ray miss RMS %.4f mm\n",
+	       sc.rms_3d, sc.max_3d, sc.mean_err[0], sc.mean_err[1],
+	       sc.mean_err[2], res.summary.miss_rms_mm);
 	for (k = 0; k < REC_DOT_N_STATUS; k++)
 		printf("    %-45s %zu\n", rec_status_str(k), res.summary.n_status[k]);
 	if (sc.n_found < 0.995 * sc.n_visible) {

@@ -136,6 +136,9 @@ void truth_score_result(const truth_dot *t, size_t n_t, const rec_result *res,
 			     (p[1] - t[bj].y) * (p[1] - t[bj].y) +
 			     (p[2] - t[bj].z) * (p[2] - t[bj].z);
 			se3 += e2;
+			sc->mean_err[0] += p[0] - t[bj].x;
+			sc->mean_err[1] += p[1] - t[bj].y;
+			sc->mean_err[2] += p[2] - t[bj].z;
 			if (sqrt(e2) > sc->max_3d)
 				sc->max_3d = sqrt(e2);
 			sc->n_subject_points++;
@@ -143,5 +146,7 @@ void truth_score_result(const truth_dot *t, size_t n_t, const rec_result *res,
 	}
 	sc->centroid_rms = sc->n_found ? sqrt(se / sc->n_found) : 0;
 	sc->rms_3d = sc->n_subject_points ? sqrt(se3 / sc->n_subject_points) : 0;
+	for (j = 0; j < 3 && sc->n_subject_points; j++)
+		sc->mean_err[j] /= sc->n_subject_points;
 	free(taken);
 }

@@ -28,6 +28,7 @@ typedef struct truth_score {
 	size_t n_subject;     /* truth dots with visible == 1 */
 	size_t n_subject_points; /* points correctly labelled on the subject */
 	double rms_3d, max_3d; /* mm, over the subject points */
+	double mean_err[3];   /* mm, mean of (reconstructed - true) */
 	int marker_ok;        /* the flagged marker is the marker's dot */
 } truth_score;
 
