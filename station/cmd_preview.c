@@ -262,7 +262,7 @@ static int preview_frame(struct preview *p, unsigned index)
 				sizeof(m));
 	if (rc < 0 && !res.n_dots) {
 		/* Nothing to show but the frame. */
-		snprintf(p->status, sizeof(p->status), "FRAME %u: %s", index,
+		snprintf(p->status, sizeof(p->status), "FRAME %u: %.200s", index,
 			 m[0] ? m : rec_strerror(rc));
 		n = 0;
 	} else {
@@ -280,7 +280,7 @@ static int preview_frame(struct preview *p, unsigned index)
 				 res.summary.n_points,
 				 res.summary.marker_found ? "OK" : "MISSING", place);
 		else if (labelled)
-			snprintf(p->status, sizeof(p->status), "%zu DOTS - %s",
+			snprintf(p->status, sizeof(p->status), "%zu DOTS - %.200s",
 				 res.n_dots, m[0] ? m : rec_strerror(rc));
 		else
 			snprintf(p->status, sizeof(p->status),
