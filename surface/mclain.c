@@ -432,19 +432,20 @@ static int circle_of(const double *pu, const double *pv, const double *pp,
 	 * magnitude is only approximate once it leaves the filter); its
 	 * error is within the margin wherever cond is accepted */
 	double cross = d1x * d2y - d1y * d2x;
-	double den = 2.0 * cross;
-	double ox = (d2y * l1 - d1y * l2) / den;
-	double oy = (d1x * l2 - d2x * l1) / den;
+	double inv = 0.5 / cross;
+	double ox = (d2y * l1 - d1y * l2) * inv;
+	double oy = (d1x * l2 - d2x * l1) * inv;
 	double r = sqrt(ox * ox + oy * oy);
-	double cond = sqrt(l1 * l2) / fabs(cross);
+	/* cond^2 = (|d1| |d2| / cross)^2 >= 1: accept up to cond = 1e6 */
+	double cond2 = l1 * l2 * (4.0 * inv * inv);
 	double margin, cx, cy;
 
 	if (!(orient > 0.0) || !(cross > 0.0) || !isfinite(r) ||
-	    !isfinite(cond) || cond > 1e6)
+	    !(cond2 <= 1e12))
 		return 0;
 	cx = pu[0] + ox;
 	cy = pu[1] + oy;
-	margin = r * (1e-9 + 256.0 * 1.1102230246251565e-16 * cond * cond) +
+	margin = r * (1e-9 + 256.0 * 1.1102230246251565e-16 * cond2) +
 		 1e-14 * (fabs(pu[0]) + fabs(pu[1]) + fabs(cx) + fabs(cy));
 	if (!isfinite(margin))
 		return 0;
@@ -492,6 +493,8 @@ typedef struct search {
 	size_t n_ties;
 	int changed;
 	double dx, dy; /* v - u */
+	int cell_tests; /* the grid has 2-D cells: cells can be skipped */
+	double hp_k, hp_a, hp_b; /* side of the cell corner furthest left */
 	int has_circ; /* the best point's circle, for pruning cells */
 	double ccx, ccy, cr, cm;
 	double rout2, rin2; /* surely outside beyond, surely inside within */
@@ -514,12 +517,11 @@ static inline void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 		return;
 	/* Skip a cell wholly right of the line: test its corner furthest to
 	 * the left, on the cell widened by 1 % (covers all rounding). */
-	if (m->ix > 0.0 && m->iy > 0.0) {
-		double dx = s->dx, dy = s->dy, cw = m->cw, ch = m->ch;
-		double x = m->x0 + (dy < 0.0 ? ci + 1.01 : ci - 0.01) * cw;
-		double y = m->y0 + (dx > 0.0 ? cj + 1.01 : cj - 0.01) * ch;
+	if (s->cell_tests) {
+		double cw = m->cw, ch = m->ch;
 
-		if (dx * (y - s->pu[1]) - dy * (x - s->pu[0]) < 0.0)
+		/* the corner's side value, linear in (ci, cj) */
+		if (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0)
 			return;
 		/* Skip a cell the best circle does not reach. */
 		if (s->has_circ) {
@@ -613,6 +615,19 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	s.has_circ = 0;
 	s.dx = s.pv[0] - s.pu[0];
 	s.dy = s.pv[1] - s.pu[1];
+	/* the corner of cell (ci, cj) furthest to the left of u->v, on the
+	 * cell widened by 1 % (which covers all rounding of this test):
+	 * x = x0 + (ci + ox) cw, y = y0 + (cj + oy) ch */
+	s.cell_tests = m->ix > 0.0 && m->iy > 0.0;
+	if (s.cell_tests) {
+		double ox = s.dy < 0.0 ? 1.01 : -0.01;
+		double oy = s.dx > 0.0 ? 1.01 : -0.01;
+
+		s.hp_k = s.dx * (m->y0 + oy * m->ch - s.pu[1]) -
+			 s.dy * (m->x0 + ox * m->cw - s.pu[0]);
+		s.hp_a = -s.dy * m->cw;
+		s.hp_b = s.dx * m->ch;
+	}
 	lim.i0 = lim.j0 = 0;
 	lim.i1 = m->gx - 1;
 	lim.j1 = m->gy - 1;
