@@ -88,14 +88,24 @@ int surf_points_find_duplicates(const surf_point *pts, size_t n_pts,
 
 typedef struct surf_mclain surf_mclain; /* reusable workspace */
 
-/* Workspace for up to max_pts points. Free with surf_mclain_free. */
+/*
+ * Workspace for up to max_pts points (< 2^30), allocated once: runs on it
+ * allocate nothing (a constrained run may grow its boundary index once; it
+ * is kept). About 100 bytes per point. Free with surf_mclain_free. One
+ * workspace serves one thread at a time.
+ */
 int surf_mclain_new(size_t max_pts, surf_mclain **out);
 void surf_mclain_free(surf_mclain *m); /* accepts NULL */
 
 typedef struct surf_mclain_opts {
 	/* Boundary polygon (point indices, counter-clockwise, not closed: the
 	 * last index joins the first), or NULL for the unconstrained
-	 * triangulation of the convex hull. */
+	 * triangulation of the convex hull. A clockwise polygon is reversed;
+	 * deleted vertices are dropped from it; a vertex coinciding with a
+	 * lower-indexed point stands for that point; points lying on a
+	 * segment become vertices of it. It must then be simple (no segment
+	 * meets a non-adjacent one, no vertex twice): SURF_E_BOUNDARY
+	 * otherwise. Points strictly outside are left out. */
 	const uint32_t *boundary;
 	size_t n_boundary;
 	/* Points to leave out (the technician's deletions), or NULL. */
@@ -110,7 +120,8 @@ typedef struct surf_mclain_report {
 	size_t n_used;       /* points that took part */
 	size_t n_duplicates; /* coincident points left out */
 	size_t n_outside;    /* points outside the boundary, left out */
-	size_t n_hull;       /* unconstrained: points on the hull boundary */
+	size_t n_hull;       /* unconstrained: points on the hull boundary;
+			      * constrained: vertices of the polygon used */
 	uint32_t first_duplicate; /* valid when n_duplicates > 0 */
 	uint32_t first_duplicate_of;
 } surf_mclain_report;
@@ -122,9 +133,17 @@ size_t surf_mclain_bound(size_t n_pts);
  * McLain's triangulation (thesis 3.2-3.5, Appendix A.1/A.2). Writes the
  * triangles to `tris` (capacity `cap`, surf_mclain_bound(n_pts) always
  * suffices) and their count to *n_tris. `opts` and `report` may be NULL.
- * Terminates on every input. Errors: SURF_E_TOO_FEW, SURF_E_COLLINEAR,
- * SURF_E_DUPLICATE (strict), SURF_E_NONFINITE, SURF_E_BOUNDARY,
- * SURF_E_INDEX, SURF_E_CAPACITY, -ENOMEM.
+ * Every orientation and in-circle decision is exact; cocircular points
+ * are connected as a fan. Constrained, the result is the constrained
+ * Delaunay triangulation of the polygon: no triangle crosses a segment or
+ * lies outside, the inside is covered. Terminates on every input (each
+ * line is closed at most once per side, at most 2n - 5 triangles).
+ * Errors: SURF_E_TOO_FEW (fewer than 3 distinct points used),
+ * SURF_E_COLLINEAR, SURF_E_DUPLICATE (strict), SURF_E_NONFINITE (in a
+ * point not deleted), SURF_E_BOUNDARY, SURF_E_INDEX (a boundary or deleted
+ * index >= n_pts), SURF_E_CAPACITY, -EINVAL (NULL arguments, n_pts above
+ * max_pts), -ENOMEM (constrained only), -EDOM (an internal inconsistency:
+ * a bug, never expected). The report is filled as far as the run got.
  */
 int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 		    const surf_mclain_opts *opts, surf_tri *tris, size_t cap,
