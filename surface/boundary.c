@@ -38,6 +38,8 @@
 #define BND_EMPTY_FACTOR 0.75 /* empty space: farther than this x spacing */
 #define BND_DEPTH_FACTOR 1.5  /* the angle constraint cuts at most this deep */
 #define BND_MAX_BLOCKS ((size_t)1 << 24)
+/* Squares of coordinate differences must stay finite. */
+#define BND_MAX_COORD 1e150
 
 /* ------------------------------------------------------------ geometry */
 
@@ -1304,9 +1306,12 @@ int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 	if (!(angle < 180))
 		return -EINVAL;
 	c.cos_limit = cos(angle * M_PI / 180.0);
-	for (k = 0; k < n_pts; k++)
+	for (k = 0; k < n_pts; k++) {
 		if (!isfinite(pts[k].x) || !isfinite(pts[k].y) || !isfinite(pts[k].z))
 			return SURF_E_NONFINITE;
+		if (fabs(pts[k].x) > BND_MAX_COORD || fabs(pts[k].y) > BND_MAX_COORD)
+			return -ERANGE;
+	}
 	for (k = 0; k < n_deleted; k++)
 		if (deleted[k] >= n_pts)
 			return SURF_E_INDEX;

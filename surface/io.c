@@ -13,6 +13,7 @@
 #include <string.h>
 
 #define IO_MAX_LINE 4096
+#define IO_MAX_COORD 1e12 /* mm: a million km; anything larger is garbage */
 #define IO_MAX_RECORDS ((size_t)1 << 28)
 
 typedef struct io_reader {
@@ -124,6 +125,9 @@ static int io_double(io_reader *r, const char *what, size_t want, size_t have,
 	if (isnan(v) || isinf(v))
 		return io_fail(r, SURF_E_NONFINITE, "%s: not a finite number",
 			       what);
+	if (fabs(v) > IO_MAX_COORD)
+		return io_fail(r, SURF_E_PARSE,
+			       "%s: number out of range (beyond 1e12 mm)", what);
 	r->pos = end;
 	*out = v;
 	return 0;

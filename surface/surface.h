@@ -184,8 +184,9 @@ size_t surf_boundary_bound(size_t n_pts);
  * only the lowest index can be a vertex. Writes at most `cap` indices
  * (surf_boundary_bound(n_pts) suffices) to `out`, their count to *n_out.
  * `opts` and `report` may be NULL. Errors: SURF_E_TOO_FEW,
- * SURF_E_COLLINEAR, SURF_E_NONFINITE, SURF_E_INDEX (a deleted index),
- * SURF_E_CAPACITY, -EINVAL (grid too large), -ENOMEM.
+ * SURF_E_COLLINEAR, SURF_E_NONFINITE, -ERANGE (|x| or |y| above 1e150),
+ * SURF_E_INDEX (a deleted index), SURF_E_CAPACITY, -EINVAL (grid too
+ * large), -ENOMEM.
  */
 int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 			   const uint32_t *deleted, size_t n_deleted,
@@ -260,7 +261,7 @@ int surf_export_stl(FILE *f, const surf_point *pts, size_t n_pts,
 
 /*
  * Readers of the visit formats (SPEC section 3). `name` is used in messages
- * only. On error they return SURF_E_PARSE (or -ENOMEM, -EIO, SURF_E_EMPTY,
+ * only. Coordinates beyond 1e12 mm in magnitude are refused as out of range. On error they return SURF_E_PARSE (or -ENOMEM, -EIO, SURF_E_EMPTY,
  * SURF_E_INDEX, SURF_E_NONFINITE) and write "name:line: reason" to err.
  * Arrays are malloc'd; the caller frees them with free().
  */

@@ -382,9 +382,13 @@ static int run_random_case(const char *name)
 			lat_new(&l, 1, 1);
 			l.pts = malloc(n * sizeof(*l.pts));
 			l.labels = malloc(2 * n * sizeof(*l.labels));
+			/* some sets huge, some tiny, some nearly flat */
+			double scale = t % 7 == 3 ? 1e140 : t % 7 == 5 ? 1e-140 : 1;
+
 			for (k = 0; k < n; k++) {
-				l.pts[k].x = rnd_int(0, 1000000) / 1000.0;
-				l.pts[k].y = rnd_int(0, 1000000) / 1000.0 * (t % 3 ? 1 : 0.01);
+				l.pts[k].x = scale * rnd_int(0, 1000000) / 1000.0;
+				l.pts[k].y = scale * rnd_int(0, 1000000) / 1000.0 *
+					     (t % 3 ? 1 : 0.01);
 				l.pts[k].z = 0;
 			}
 			l.n = n;
@@ -463,6 +467,9 @@ static int run_misc_case(const char *name)
 		      SURF_E_COLLINEAR, "collinear");
 		CHECK(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_NONFINITE, "NaN");
+		q[2].x = -1e200;
+		CHECK(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		      -ERANGE, "huge");
 		CHECK(surf_boundary_generate(d, 4, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_TOO_FEW, "three coincident and one more: two distinct");
 		del[0] = 9;

@@ -48,6 +48,7 @@ static const bad bad_inputs[] = {
 	{ "points", "1 2 3\n4 5 6x\n", SURF_E_PARSE, "A:2:", "not a number" },
 	{ "points", "1 2 3\n\n4 5 6\n", SURF_E_PARSE, "A:2:", "empty line" },
 	{ "points", "1 2 3\n4 5 1e999\n", SURF_E_PARSE, "A:2:", "out of range" },
+	{ "points", "1 2 3\n4 -5e13 1\n", SURF_E_PARSE, "A:2:", "out of range" },
 	{ "points", "1 2 3\n4 5", SURF_E_PARSE, "A:2:", "expected 3" },
 	{ "points", "1 2 3\n4 5 6e", SURF_E_PARSE, "A:2:", "not a number" },
 	{ "points", "1 2 3\n4,5,6\n", SURF_E_PARSE, "A:2:", "not a number" },
@@ -131,7 +132,7 @@ static void case_bad(const char *kind)
 static void case_roundtrip(void)
 {
 	surf_point p[3] = { { -185.5483807, 73.99100267, -1291.076566 },
-			    { 1e-300, -0.0, 1e300 },
+			    { 1e-300, -0.0, 1e11 },
 			    { 123456.789, -0.001, 3 } };
 	surf_point *q = NULL;
 	uint32_t idx[4] = { 3, 0, 2, 1 }, *ri = NULL;
