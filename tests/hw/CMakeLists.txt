@@ -16,7 +16,7 @@ add_test(NAME hw.vm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-vm.sh $<TARGET_FILE:
 set_tests_properties(hw.vm PROPERTIES FIXTURES_SETUP hwvm LABELS "nosan;hw"
   SKIP_RETURN_CODE 77 TIMEOUT 420 RESOURCE_LOCK hwvm)
 foreach(c v4l2loopback_sequence gpio_watchdog gpio_active_low gpio_sigterm gpio_trigger
-          vivid_formats devices libcamera_vimc v4l2_unplug)
+          vivid_formats devices libcamera_vimc v4l2_unplug v4l2_stall_projector_off)
   add_test(NAME hw.${c} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-result.sh ${hw_results} hw.${c})
   set_tests_properties(hw.${c} PROPERTIES FIXTURES_REQUIRED hwvm LABELS "nosan;hw" SKIP_RETURN_CODE 77)
 endforeach()

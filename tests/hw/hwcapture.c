@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -347,7 +348,70 @@ static int trigger(const char *chip, const char *sys)
 	return result("hw.gpio_trigger");
 }
 
+/* ---- stall: the camera stops delivering (the feeder is stopped) ---- */
+
+static int stall(const char *capdev, const char *chip, const char *sys, int w, int h,
+		 pid_t feeder)
+{
+	char v0[256];
+	cap_camera_config cc = { .backend = CAP_BACKEND_V4L2, .device = capdev,
+				 .width = w, .height = h, .format = CAP_FMT_GREY };
+	cap_camera *cam = NULL;
+	cap_projector *p = NULL;
+	cap_frame f;
+	char err[256];
+	int rc;
+
+	snprintf(v0, sizeof(v0), "%s/sim_gpio0/value", sys);
+	if (open_proj(chip, 0, 0, 1000, &p))
+		return result("hw.v4l2_stall_projector_off");
+	if (cap_camera_open(&cc, &cam, err, sizeof(err))) {
+		fail("%s", err);
+		cap_projector_close(p);
+		return result("hw.v4l2_stall_projector_off");
+	}
+	if (cap_camera_start(cam) || cap_camera_grab(cam, 2000, &f))
+		fail("before the stall: %s", cap_camera_error(cam));
+	kill(feeder, SIGSTOP);
+	msleep(100);
+	/* drain what was queued before the stop, then a real timeout */
+	for (int k = 0; k < 8 && (rc = cap_camera_grab(cam, 300, &f)) == 0; k++)
+		;
+	if (rc != -ETIMEDOUT)
+		fail("grab with the feeder stopped: %d %s (want -ETIMEDOUT)", rc, cap_camera_error(cam));
+	cap_sequence_config sc = { .settle_ms = 40, .timeout_ms = 300 };
+	cap_sequence_result res = { 0 };
+	rc = cap_sequence_run(cam, p, &sc, &res);
+	printf("  sequence with the camera stalled: %s\n", res.error);
+	if (rc != -ETIMEDOUT)
+		fail("sequence: %d (%s), want -ETIMEDOUT", rc, res.error);
+	if (read_int(v0) != 0)
+		fail("projector line on after the camera timed out");
+	kill(feeder, SIGCONT);
+	msleep(100);
+	rc = cap_sequence_run(cam, p, &sc, &res);
+	int x, y;
+	if (rc)
+		fail("after the feeder resumed: %s", res.error);
+	else if (!equals(&res.dots, dot_px, &x, &y) || !equals(&res.ambient, amb_px, &x, &y))
+		fail("after the feeder resumed: frames differ at (%d,%d)", x, y);
+	cap_sequence_result_free(&res);
+	cap_camera_close(cam);
+	cap_projector_close(p);
+	if (read_int(v0) != 0)
+		fail("line on after close");
+	return result("hw.v4l2_stall_projector_off");
+}
+
 /* ---- formats: V4L2 format negotiation on vivid ---- */
+
+static volatile sig_atomic_t alarms;
+
+static void on_alarm(int sig)
+{
+	(void)sig;
+	alarms++;
+}
 
 static int formats(const char *dev)
 {
@@ -358,6 +422,11 @@ static int formats(const char *dev)
 		{ CAP_FMT_YUYV, "YUYV", 8, 8 },
 	};
 	int tested = 0;
+	/* a signal every 2 ms without SA_RESTART: poll and ioctl see EINTR */
+	struct sigaction sa = { .sa_handler = on_alarm };
+	struct itimerval it = { { 0, 2000 }, { 0, 2000 } };
+	sigaction(SIGALRM, &sa, NULL);
+	setitimer(ITIMER_REAL, &it, NULL);
 
 	for (size_t i = 0; i < sizeof(fm) / sizeof(fm[0]); i++) {
 		cap_camera_config cc = { .backend = CAP_BACKEND_V4L2, .device = dev,
@@ -410,8 +479,13 @@ static int formats(const char *dev)
 		if (bad)
 			break;
 	}
+	struct itimerval off = { { 0, 0 }, { 0, 0 } };
+	setitimer(ITIMER_REAL, &off, NULL);
+	printf("  %d signals (EINTR) during the grabs\n", (int)alarms);
 	if (tested < 2)
 		fail("only %d formats could be negotiated", tested);
+	if (alarms < 50)
+		fail("only %d signals arrived: EINTR not exercised", (int)alarms);
 	return result("hw.vivid_formats");
 }
 
@@ -557,6 +631,9 @@ int main(int argc, char **argv)
 	setvbuf(stdout, NULL, _IOLBF, 0);
 	if (argc == 7 && !strcmp(argv[1], "vproj"))
 		return vproj(argv[2], argv[3], atoi(argv[4]), atoi(argv[5]), atoi(argv[6]));
+	if (argc == 8 && !strcmp(argv[1], "stall"))
+		return stall(argv[2], argv[3], argv[4], atoi(argv[5]), atoi(argv[6]),
+			     (pid_t)atoi(argv[7]));
 	if (argc == 7 && !strcmp(argv[1], "seq"))
 		return seq(argv[2], argv[3], argv[4], atoi(argv[5]), atoi(argv[6]));
 	if (argc == 4 && !strcmp(argv[1], "trigger"))
@@ -570,6 +647,7 @@ int main(int argc, char **argv)
 	if (argc == 2 && !strcmp(argv[1], "devices"))
 		return devices();
 	fprintf(stderr, "usage: hwcapture vproj OUT VALUE W H PERIOD_MS | seq CAP CHIP SYSDIR W H |\n"
+			"       stall CAP CHIP SYSDIR W H FEEDER_PID |\n"
 			"       trigger CHIP SYSDIR | formats DEV | unplug DEV UNBIND NAME |\n"
 			"       libcam | devices\n");
 	return 2;

@@ -114,7 +114,8 @@ echo "gpio-sim $CHIP at $SYS; vivid $VID; loopback /dev/video20"
 hwcapture vproj /dev/video20 $SYS/sim_gpio0/value 320 240 20 & vp=$!
 sleep 1
 hwcapture seq /dev/video20 $CHIP $SYS 320 240
-kill $vp 2>/dev/null; wait $vp 2>/dev/null
+hwcapture stall /dev/video20 $CHIP $SYS 320 240 $vp
+kill -CONT $vp 2>/dev/null; kill $vp 2>/dev/null; wait $vp 2>/dev/null
 hwcapture trigger $CHIP $SYS
 hwcapture formats "$VID"
 hwcapture vproj /dev/video20 $SYS/sim_gpio0/value 320 240 20 & vp=$!
