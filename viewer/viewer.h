@@ -312,9 +312,11 @@ void vw_window_close(vw_window *win); /* accepts NULL */
 
 /* Draw one frame and swap; the view lives in the window. */
 int vw_window_draw(vw_window *win);
-/* Render the current view into the back buffer and read it (rgba must
- * hold the framebuffer: w * h * 4 bytes; not swapped). */
-int vw_window_read(vw_window *win, uint8_t *rgba, int *w, int *h);
+/* Render the current view into the back buffer (not swapped) and read it
+ * into rgba (cap bytes; -ENOSPC if the framebuffer's w * h * 4 is more).
+ * *w and *h get the framebuffer's size. */
+int vw_window_read(vw_window *win, uint8_t *rgba, size_t cap, int *w,
+		   int *h);
 vw_view *vw_window_view(vw_window *win);
 struct GLFWwindow *vw_window_glfw(vw_window *win);
 int vw_window_should_close(const vw_window *win);
@@ -357,8 +359,8 @@ int vw_editor_window_open(vw_editor *ed, int w, int h, const char *title,
 			  vw_editor_window **out, char *err, size_t err_len);
 void vw_editor_window_close(vw_editor_window *ew); /* accepts NULL */
 int vw_editor_window_draw(vw_editor_window *ew);
-int vw_editor_window_read(vw_editor_window *ew, uint8_t *rgba, int *w,
-			  int *h);
+int vw_editor_window_read(vw_editor_window *ew, uint8_t *rgba, size_t cap,
+			  int *w, int *h);
 struct GLFWwindow *vw_editor_window_glfw(vw_editor_window *ew);
 /* 1 once E saved (the check passed), -1 after Q/Esc/close, 0 running. */
 int vw_editor_window_state(const vw_editor_window *ew);

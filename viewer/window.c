@@ -111,8 +111,15 @@ static void base_close(struct win_base *b)
 }
 
 /* Reads the back buffer the caller has just drawn (before any swap). */
-static int base_read(struct win_base *b, uint8_t *rgba, int *w, int *h)
+static int base_read(struct win_base *b, uint8_t *rgba, size_t cap, int *w,
+		     int *h)
 {
+	if (w)
+		*w = b->fb_w;
+	if (h)
+		*h = b->fb_h;
+	if ((size_t)b->fb_w * b->fb_h * 4 > cap)
+		return -ENOSPC;
 	glReadBuffer(GL_BACK);
 	vw_gfx_read(b->fb_w, b->fb_h, rgba);
 	if (w)
@@ -179,7 +186,8 @@ int vw_window_draw(vw_window *win)
 	return rc;
 }
 
-int vw_window_read(vw_window *win, uint8_t *rgba, int *w, int *h)
+int vw_window_read(vw_window *win, uint8_t *rgba, size_t cap, int *w,
+		   int *h)
 {
 	int rc = display_render(win);
 
@@ -187,7 +195,7 @@ int vw_window_read(vw_window *win, uint8_t *rgba, int *w, int *h)
 		return -EAGAIN;
 	if (rc)
 		return rc;
-	return base_read(&win->b, rgba, w, h);
+	return base_read(&win->b, rgba, cap, w, h);
 }
 
 vw_view *vw_window_view(vw_window *win)
@@ -321,7 +329,8 @@ int vw_editor_window_draw(vw_editor_window *ew)
 	return rc;
 }
 
-int vw_editor_window_read(vw_editor_window *ew, uint8_t *rgba, int *w, int *h)
+int vw_editor_window_read(vw_editor_window *ew, uint8_t *rgba, size_t cap,
+			  int *w, int *h)
 {
 	int rc = editor_render(ew);
 
@@ -329,7 +338,7 @@ int vw_editor_window_read(vw_editor_window *ew, uint8_t *rgba, int *w, int *h)
 		return -EAGAIN;
 	if (rc)
 		return rc;
-	return base_read(&ew->b, rgba, w, h);
+	return base_read(&ew->b, rgba, cap, w, h);
 }
 
 struct GLFWwindow *vw_editor_window_glfw(vw_editor_window *ew)

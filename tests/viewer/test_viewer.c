@@ -16,6 +16,7 @@
 #include <string.h>
 
 #define SKIP 77
+#define IMG_CAP ((size_t)2048 * 2048 * 4)
 
 static int failures;
 
@@ -1017,8 +1018,9 @@ static int t_window_open(void)
 		return rc;
 	}
 	REQUIRE(vw_window_draw(win) == 0, "draw");
-	img = malloc(4096 * 4096 * 4);
-	REQUIRE(vw_window_read(win, img, &w, &h) == 0, "read");
+	img = malloc(IMG_CAP);
+	CHECK(vw_window_read(win, img, 16, &w, &h) == -ENOSPC, "small buffer");
+	REQUIRE(vw_window_read(win, img, IMG_CAP, &w, &h) == 0, "read");
 	vw_scene_bounds(f.s, lo, hi);
 	/* Sized to the data: the drawing area has the x-y box's aspect. */
 	CHECK(fabs((double)(w - vw_view_bar_width(vw_window_view(win), w)) / h -
@@ -1089,16 +1091,16 @@ static int t_window_keys(void)
 	vw_glfw_key(gw, GLFW_KEY_C, 0, GLFW_PRESS, 0);
 
 	/* '.' toggles edges: on screen too. */
-	img = malloc(4096 * 4096 * 4);
-	img2 = malloc(4096 * 4096 * 4);
+	img = malloc(IMG_CAP);
+	img2 = malloc(IMG_CAP);
 	REQUIRE(vw_window_draw(win) == 0, "draw");
-	REQUIRE(vw_window_read(win, img, &w, &h) == 0, "read");
+	REQUIRE(vw_window_read(win, img, IMG_CAP, &w, &h) == 0, "read");
 	aw = w - vw_view_bar_width(v, w);
 	e0 = count_edges(img, w, h, aw);
 	vw_glfw_key(gw, GLFW_KEY_PERIOD, 0, GLFW_PRESS, 0);
 	CHECK(v->edges, ". turns edges on");
 	REQUIRE(vw_window_draw(win) == 0, "draw");
-	REQUIRE(vw_window_read(win, img2, &w, &h) == 0, "read");
+	REQUIRE(vw_window_read(win, img2, IMG_CAP, &w, &h) == 0, "read");
 	e1 = count_edges(img2, w, h, aw);
 	fprintf(stderr, "edge pixels %zu -> %zu\n", e0, e1);
 	CHECK(e0 < 50 && e1 > 20000, "edges on screen %zu -> %zu", e0, e1);
@@ -1106,7 +1108,7 @@ static int t_window_keys(void)
 	vw_glfw_key(gw, GLFW_KEY_PERIOD, 0, GLFW_PRESS, 0);
 	vw_glfw_key(gw, GLFW_KEY_RIGHT, 0, GLFW_PRESS, 0);
 	REQUIRE(vw_window_draw(win) == 0, "draw");
-	REQUIRE(vw_window_read(win, img2, &w, &h) == 0, "read");
+	REQUIRE(vw_window_read(win, img2, IMG_CAP, &w, &h) == 0, "read");
 	CHECK(memcmp(img, img2, (size_t)w * h * 4) != 0, "rotation not shown");
 	vw_glfw_key(gw, GLFW_KEY_ESCAPE, 0, GLFW_PRESS, 0);
 	CHECK(vw_window_should_close(win), "Esc exits");
@@ -1183,8 +1185,8 @@ static int t_window_editor(void)
 	REQUIRE(rc == 0, "%s", err);
 	gw = vw_editor_window_glfw(ew);
 	REQUIRE(vw_editor_window_draw(ew) == 0, "draw");
-	img = malloc(4096 * 4096 * 4);
-	REQUIRE(vw_editor_window_read(ew, img, &w, &h) == 0, "read");
+	img = malloc(IMG_CAP);
+	REQUIRE(vw_editor_window_read(ew, img, IMG_CAP, &w, &h) == 0, "read");
 	vw_glfw_key(gw, GLFW_KEY_3, 0, GLFW_PRESS, 0);
 	CHECK(vw_editor_mode(ed) == VW_ED_DELETE_LINE, "3: Delete-Line");
 	for (i = 0; i < 4; i++) {
