@@ -227,8 +227,9 @@ int vw_editor_pick(vw_editor *ed, uint32_t idx);
  */
 int vw_editor_click(vw_editor *ed, double x, double y, int w, int h);
 
-/* Undo the last accepted change (pick, zoom, rotation). VW_E_NOTHING if
- * none. */
+/* Undo the last accepted edit (a point or line change; up to 64 back) or
+ * drop a pending first Delete-Line pick. The view (zoom, rotation) is not
+ * part of the history. VW_E_NOTHING if there is nothing to undo. */
 int vw_editor_undo(vw_editor *ed);
 
 /* Rotation mode's actions (allowed in any mode): about screen axis 0/1/2
@@ -348,8 +349,8 @@ void vw_glfw_cursor_pos(struct GLFWwindow *w, double x, double y);
 void vw_glfw_scroll(struct GLFWwindow *w, double dx, double dy);
 
 /*
- * The editor in a window. ed is borrowed. Keys: 1-6 (or D, I, L, N, Z, T)
- * choose the mode, left click picks, x/y/z (Shift reverses) and the arrows
+ * The editor in a window. ed is borrowed. Keys: 1-6 choose the mode
+ * (enum vw_ed_mode order), left click picks, x/y/z (Shift reverses) and the arrows
  * rotate, +/- change the step, R resets, U or Ctrl+Z undoes, E saves and
  * exits (refused while the boundary is not a simple polygon), Q or Esc
  * leaves without saving.
