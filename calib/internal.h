@@ -40,4 +40,29 @@ void model_unproject(const double K[9], const double dist[5], double u,
 double calib_median(const double *v, size_t n);
 /* The board's inner corners in board coordinates, 3 per corner, findChessboardCorners order. */
 void calib_board_points(const calib_board *board, double *obj);
+
+/* The joint refinement (calib/refine.c). */
+struct ba_dot {
+	int pose;          /* index into the problem's poses */
+	int row, col;
+	double u, v;       /* measured centroid, distorted px */
+};
+struct ba_problem {
+	const calib_board *board;
+	int cam_flags;             /* calib_camera_flag */
+	size_t n_poses;
+	const double *const *corners; /* per pose: 2 * cols * rows, or NULL */
+	const struct ba_dot *dots;
+	size_t n_dots;
+};
+/*
+ * Refines camera (K, dist), the board poses (rvecs/tvecs: board ->
+ * camera, 3 per pose) and the projector (K, dist k1 k2 p1 p2, R, t:
+ * camera -> projector) in place. *rms_px: RMS of all residuals, px.
+ */
+int calib_bundle_adjust(const struct ba_problem *pb, calib_camera *cam,
+			double *rvecs, double *tvecs, double projK[9],
+			double projDist[5], double projR[9], double projT[3],
+			double *rms_px);
+
 #endif /* CALIB_INTERNAL_H */

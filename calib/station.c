@@ -29,7 +29,9 @@ struct ldot {
 
 struct pose_work {
 	int used;
-	double R[9], t[3];      /* board -> camera */
+	int board;              /* the chessboard was found */
+	double rv[3];           /* board -> camera (Rodrigues), R, t */
+	double R[9], t[3];
 	struct ldot *dot;
 	size_t n_dot;
 };
@@ -659,6 +661,172 @@ static int build_rays(calib_station *st, struct pose_work *pw, size_t n_poses,
 	return fit_rays(pw, n_poses, use, desc, f, st->rays, n_valid);
 }
 
+/* The 3-D points of the labelled dots: camera ray meets each pose's board plane. */
+static void points_update(struct pose_work *pw, size_t n_poses, const calib_camera *cam)
+{
+	size_t i, j;
+
+	for (i = 0; i < n_poses; i++) {
+		double nrm[3] = { pw[i].R[2], pw[i].R[5], pw[i].R[8] }, c;
+		double zero[3] = { 0, 0, 0 };
+
+		if (!pw[i].board)
+			continue;
+		c = v3_dot(nrm, pw[i].t);
+		for (j = 0; j < pw[i].n_dot; j++) {
+			struct ldot *d = &pw[i].dot[j];
+			double xy[2], dir[3], rel[3], b[3];
+
+			model_unproject(cam->K, cam->dist, d->u, d->v, xy);
+			dir[0] = xy[0];
+			dir[1] = xy[1];
+			dir[2] = 1;
+			if (calib_ray_plane(zero, dir, nrm, c, d->xc))
+				continue;
+			rel[0] = d->xc[0] - pw[i].t[0];
+			rel[1] = d->xc[1] - pw[i].t[1];
+			rel[2] = d->xc[2] - pw[i].t[2];
+			m3t_mul_v(pw[i].R, rel, b);
+			d->xb[0] = b[0];
+			d->xb[1] = b[1];
+		}
+	}
+}
+
+/* Corner reprojection RMS of pose i (or of all found poses if i < 0). */
+static double corners_rms(const calib_pose_obs *obs, const struct pose_work *pw,
+			  size_t n_poses, long only, const calib_board *board,
+			  const calib_camera *cam)
+{
+	size_t per = (size_t)board->cols * (size_t)board->rows, i, k, n = 0;
+	double s = 0;
+
+	for (i = 0; i < n_poses; i++) {
+		if (!pw[i].board || (only >= 0 && (size_t)only != i))
+			continue;
+		for (k = 0; k < per; k++) {
+			double xb[3] = { (double)(k % (size_t)board->cols) * board->square_mm,
+					 (double)(k / (size_t)board->cols) * board->square_mm, 0 };
+			double x[3], uv[2];
+
+			m3_mul_v(pw[i].R, xb, x);
+			x[0] += pw[i].t[0];
+			x[1] += pw[i].t[1];
+			x[2] += pw[i].t[2];
+			model_project(cam->K, cam->dist, x, uv);
+			s += (uv[0] - obs[i].corners[2 * k]) * (uv[0] - obs[i].corners[2 * k]) +
+			     (uv[1] - obs[i].corners[2 * k + 1]) * (uv[1] - obs[i].corners[2 * k + 1]);
+			n++;
+		}
+	}
+	return n ? sqrt(s / (double)n) : 0;
+}
+
+/* Projector RMS (grid units) over the non-outlier dots of the poses with use[i]. */
+static double projector_rms(const struct pose_work *pw, size_t n_poses, const int *use,
+			    long only, const struct proj_fit *f)
+{
+	double s = 0;
+	size_t i, j, k = 0;
+
+	for (i = 0; i < n_poses; i++) {
+		if (!use[i] || (only >= 0 && (size_t)only != i))
+			continue;
+		for (j = 0; j < pw[i].n_dot; j++) {
+			double g[2];
+
+			if (pw[i].dot[j].outlier)
+				continue;
+			proj_project(f, pw[i].dot[j].xc, g);
+			s += (g[0] - pw[i].dot[j].col) * (g[0] - pw[i].dot[j].col) +
+			     (g[1] - pw[i].dot[j].row) * (g[1] - pw[i].dot[j].row);
+			k++;
+		}
+	}
+	return k ? sqrt(s / (double)k) : 0;
+}
+
+/*
+ * The projector from the dots of the poses with use[i] (initial fit), then
+ * the joint refinement of camera, board poses and projector against all
+ * corners and those dots; the poses' planes and the dots' 3-D points are
+ * updated to the refined model. *cam is in/out.
+ */
+static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
+		 struct pose_work *pw, size_t n_poses, const int *use, int cam_flags,
+		 calib_camera *cam, struct proj_fit *f, double *ba_rms, char *err,
+		 size_t err_len)
+{
+	struct ba_problem pb;
+	struct ba_dot *dots = NULL;
+	const double **corners = NULL;
+	double *rv = NULL, *tv = NULL;
+	size_t i, j, n = 0, total = 0;
+	int rc;
+
+	points_update(pw, n_poses, cam);
+	rc = fit_projector(pw, n_poses, use, desc, f, err, err_len);
+	if (rc)
+		return rc;
+	for (i = 0; i < n_poses; i++)
+		if (use[i])
+			total += pw[i].n_dot;
+	dots = malloc((total + 1) * sizeof(*dots));
+	corners = calloc(n_poses, sizeof(*corners));
+	rv = calloc(3 * n_poses, sizeof(double));
+	tv = calloc(3 * n_poses, sizeof(double));
+	if (!dots || !corners || !rv || !tv) {
+		rc = -ENOMEM;
+		calib_set_err(err, err_len, "out of memory");
+		goto out;
+	}
+	for (i = 0; i < n_poses; i++) {
+		if (!pw[i].board)
+			continue;
+		corners[i] = obs[i].corners;
+		memcpy(rv + 3 * i, pw[i].rv, 3 * sizeof(double));
+		memcpy(tv + 3 * i, pw[i].t, 3 * sizeof(double));
+		if (!use[i])
+			continue;
+		for (j = 0; j < pw[i].n_dot; j++) {
+			if (pw[i].dot[j].outlier)
+				continue;
+			dots[n].pose = (int)i;
+			dots[n].row = pw[i].dot[j].row;
+			dots[n].col = pw[i].dot[j].col;
+			dots[n].u = pw[i].dot[j].u;
+			dots[n].v = pw[i].dot[j].v;
+			n++;
+		}
+	}
+	pb.board = &desc->board;
+	pb.cam_flags = cam_flags;
+	pb.n_poses = n_poses;
+	pb.corners = corners;
+	pb.dots = dots;
+	pb.n_dots = n;
+	rc = calib_bundle_adjust(&pb, cam, rv, tv, f->K, f->dist, f->R, f->t, ba_rms);
+	if (rc) {
+		calib_set_err(err, err_len, "joint refinement: %s", calib_strerror(rc));
+		goto out;
+	}
+	for (i = 0; i < n_poses; i++) {
+		if (!pw[i].board)
+			continue;
+		memcpy(pw[i].rv, rv + 3 * i, 3 * sizeof(double));
+		rodrigues_to_matrix(pw[i].rv, pw[i].R);
+		memcpy(pw[i].t, tv + 3 * i, 3 * sizeof(double));
+	}
+	points_update(pw, n_poses, cam);
+	f->rms = projector_rms(pw, n_poses, use, -1, f);
+out:
+	free(dots);
+	free(corners);
+	free(rv);
+	free(tv);
+	return rc;
+}
+
 int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 			   const calib_pose_obs *obs, int camera_flags,
 			   calib_progress_fn prog, void *ctx,
@@ -724,9 +892,11 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 		if (cam.outlier[j])
 			warn(rep, "%s: board reprojection RMS %.3f px is > 3x the median view", obs[i].name,
 			     cam.view_rms_px[j]);
+		memcpy(pw[i].rv, cam.rvecs + 3 * j, 3 * sizeof(double));
 		rodrigues_to_matrix(cam.rvecs + 3 * j, pw[i].R);
 		memcpy(pw[i].t, cam.tvecs + 3 * j, 3 * sizeof(double));
 		pw[i].used = 1;
+		pw[i].board = 1;
 	}
 
 	/* 2: per pose, dots in 3-D on the board plane, labelled */
@@ -880,14 +1050,18 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 
 	/* 3: hold-out evaluation (only with enough poses to spare one) */
 	if (n_used >= 4) {
-		double best = 1e300, med_depth;
+		double best = 1e300, med_depth, ba_rms;
 		double *dep = malloc(n_used * sizeof(double));
+		struct pose_work *save = malloc(n_poses * sizeof(*save));
 		size_t q = 0;
 
-		if (!dep) {
+		if (!dep || !save) {
+			free(dep);
+			free(save);
 			rc = -ENOMEM;
 			goto err;
 		}
+		memcpy(save, pw, n_poses * sizeof(*save)); /* poses (dot arrays shared) */
 		for (i = 0; i < n_poses; i++)
 			if (use[i])
 				dep[q++] = rep->pose[i].depth_mm;
@@ -899,22 +1073,35 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 				hold = (int)i;
 			}
 		use[hold] = 0;
-		progress(prog, ctx, "projector: fitting without %s (held out)", obs[hold].name);
-		rc = fit_projector(pw, n_poses, use, desc, &fit, err, err_len);
-		if (rc)
+		progress(prog, ctx, "hold-out: fitting without the dots of %s", obs[hold].name);
+		rc = solve(desc, obs, pw, n_poses, use, camera_flags, &st.camera, &fit, &ba_rms,
+			   err, err_len);
+		if (rc) {
+			free(save);
 			goto err;
+		}
 		station_fill(&st, desc, &fit);
 		{
 			size_t nv, nm, nr;
 			rc = build_rays(&st, pw, n_poses, use, desc, &fit, &nv);
-			if (rc)
+			if (rc) {
+				free(save);
 				goto err;
+			}
 			holdout_errors(&st, &pw[hold], &st.figures.holdout_model_mm,
 				       &st.figures.holdout_rays_mm, &nm, &nr);
 			progress(prog, ctx, "hold-out %s: 3-D RMS %.3f mm (model, %zu dots), %.3f mm (ray table, %zu dots)",
 				 obs[hold].name, st.figures.holdout_model_mm, nm,
 				 st.figures.holdout_rays_mm, nr);
 		}
+		/* restart the final fit from the camera-only solution */
+		for (i = 0; i < n_poses; i++) {
+			memcpy(pw[i].rv, save[i].rv, sizeof(save[i].rv));
+			memcpy(pw[i].R, save[i].R, sizeof(save[i].R));
+			memcpy(pw[i].t, save[i].t, sizeof(save[i].t));
+		}
+		free(save);
+		st.camera = cam.camera;
 		use[hold] = 1;
 		rep->held_out = hold;
 		rep->pose[hold].held_out = 1;
@@ -923,34 +1110,34 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	}
 
 	/* 4: the final model from all poses */
-	progress(prog, ctx, "projector: fitting on %zu poses", n_used);
-	rc = fit_projector(pw, n_poses, use, desc, &fit, err, err_len);
-	if (rc)
-		goto err;
+	progress(prog, ctx, "joint refinement of camera, %zu board poses and projector", n_found);
+	{
+		double ba_rms;
+
+		rc = solve(desc, obs, pw, n_poses, use, camera_flags, &st.camera, &fit, &ba_rms,
+			   err, err_len);
+		if (rc)
+			goto err;
+		progress(prog, ctx, "joint refinement: RMS %.4f px over corners and dots", ba_rms);
+	}
 	station_fill(&st, desc, &fit);
 	rc = build_rays(&st, pw, n_poses, use, desc, &fit, &rep->n_rays_valid);
 	if (rc)
 		goto err;
+	st.figures.camera_rms_px = corners_rms(obs, pw, n_poses, -1, &desc->board, &st.camera);
+	for (i = 0; i < n_poses; i++)
+		if (pw[i].board)
+			rep->pose[i].board_rms_px =
+				corners_rms(obs, pw, n_poses, (long)i, &desc->board, &st.camera);
 	st.figures.n_poses = (int)n_used;
 	st.figures.projector_rms = fit.rms;
 	st.figures.projector_rms_px = fit.rms * rep->dot_pitch_px;
-	for (i = 0; i < n_poses; i++) {
-		double s = 0;
-		size_t k = 0;
-
-		if (!use[i])
-			continue;
-		for (j = 0; j < pw[i].n_dot; j++) {
-			double g[2];
-			if (pw[i].dot[j].outlier)
-				continue;
-			proj_project(&fit, pw[i].dot[j].xc, g);
-			s += (g[0] - pw[i].dot[j].col) * (g[0] - pw[i].dot[j].col) +
-			     (g[1] - pw[i].dot[j].row) * (g[1] - pw[i].dot[j].row);
-			k++;
-		}
-		rep->pose[i].proj_rms = k ? sqrt(s / (double)k) : 0;
-	}
+	for (i = 0; i < n_poses; i++)
+		if (use[i])
+			rep->pose[i].proj_rms = projector_rms(pw, n_poses, use, (long)i, &fit);
+	progress(prog, ctx, "camera: RMS %.4f px, fx %.2f fy %.2f cx %.2f cy %.2f (refined)",
+		 st.figures.camera_rms_px, st.camera.K[0], st.camera.K[4], st.camera.K[2],
+		 st.camera.K[5]);
 	progress(prog, ctx, "projector: RMS %.4f grid units (%.3f camera px at %.1f px per dot), %zu rays in the table",
 		 fit.rms, st.figures.projector_rms_px, rep->dot_pitch_px, rep->n_rays_valid);
 

@@ -105,7 +105,7 @@ void synth_init(struct synth *s, int n_poses)
 	s->desc.marker_row = 20;
 	s->desc.marker_col = 25;
 	strcpy(s->desc.marker_kind, "large");
-	s->noise = 1.0;
+	s->noise = getenv("SYNTH_NOISE") ? atof(getenv("SYNTH_NOISE")) : 1.0;
 	s->seed = 12345;
 	if (n_poses > 12)
 		n_poses = 12;

@@ -112,12 +112,18 @@ static int synthetic(void)
 	       r.st.projector.t[1], r.st.projector.t[2], r.s.proj.t[0], r.s.proj.t[1], r.s.proj.t[2]);
 	printf("hold-out: model %.4f mm, rays %.4f mm; rays valid %zu\n",
 	       r.st.figures.holdout_model_mm, r.st.figures.holdout_rays_mm, r.rep.n_rays_valid);
-	/* The truth camera has fx/fy = 1100/1100.5 but the fit fixes the aspect: 0.05 %. */
+	/*
+	 * Tolerances reflect this renderer, not calib: its chessboard corners
+	 * carry ~0.07 px of systematic error even without noise (supersampled
+	 * 8-bit edges), which the camera fit absorbs into fx and distortion.
+	 * The tight figures are checked on the simulator's fixtures
+	 * (calib.fixture.std_truth).
+	 */
 	CHECK(fabs(r.st.camera.K[0] - c->fx) / c->fx < 0.002);
-	CHECK(fabs(r.st.camera.K[2] - c->cx) < 4 && fabs(r.st.camera.K[5] - c->cy) < 4);
+	CHECK(fabs(r.st.camera.K[2] - c->cx) < 2 && fabs(r.st.camera.K[5] - c->cy) < 2);
 	CHECK(r.st.figures.camera_rms_px < 0.1);
 	CHECK(r.st.figures.projector_rms_px < 0.2);
-	CHECK(fabs(r.st.projector.K[0] - r.s.proj.fx) / r.s.proj.fx < 0.01);
+	CHECK(fabs(r.st.projector.K[0] - r.s.proj.fx) / r.s.proj.fx < 0.005);
 	CHECK(angle_deg(r.st.projector.R, r.s.proj.R) < 0.1);
 	for (j = 0; j < 3; j++)
 		CHECK(fabs(r.st.projector.t[j] - r.s.proj.t[j]) < 2.0);
@@ -160,8 +166,8 @@ static int synthetic(void)
 	(void)e_model3;
 	printf("pinhole model vs true image positions: %.4f px RMS over %zu dots\n", e_pred, n_pred);
 	printf("ray table vs true image positions: %.4f px RMS over %zu dots\n", e_ray, n_ray);
-	CHECK(e_pred < 0.2);
-	CHECK(e_ray < 0.2);
+	CHECK(e_pred < 0.3);
+	CHECK(e_ray < 0.3);
 	run_free(&r);
 	return 0;
 }
