@@ -48,3 +48,7 @@ add_test(NAME calib.fixture.std_truth
 set_tests_properties(calib.fixture.std_calibrate calib.fixture.std_truth PROPERTIES SKIP_RETURN_CODE 77)
 set_tests_properties(calib.fixture.std_calibrate PROPERTIES FIXTURES_SETUP calib_std)
 set_tests_properties(calib.fixture.std_truth PROPERTIES FIXTURES_REQUIRED calib_std)
+add_test(NAME calib.fixture.bad_input
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad_capture.sh $<TARGET_FILE:station> ${CALIB_STD}
+          ${CMAKE_CURRENT_BINARY_DIR}/bad_capture ${OPENCV_LEFT}/left01.jpg)
+set_tests_properties(calib.fixture.bad_input PROPERTIES SKIP_RETURN_CODE 77)

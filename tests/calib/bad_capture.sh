@@ -1,0 +1,44 @@
+#!/bin/sh
+# `station calibrate station` on broken copies of a capture directory: each
+# must fail with exit 3 (bad input) and a message naming the file and the
+# reason, never crash. Usage: bad_capture.sh STATION FIXTURE_DIR WORK_DIR OTHER_IMAGE
+station=$1 src=$2 work=$3 other=$4
+[ -f "$src/capture.json" ] || exit 77
+rm -rf "$work" && mkdir -p "$work" || exit 1
+fail=0
+
+expect() { # name, expected exit code, expected text in stderr, dir
+	"$station" calibrate station "$4" -o "$work/out.yml" >/dev/null 2>"$work/err.txt"
+	rc=$?
+	if [ "$rc" -ne "$2" ] || ! grep -q -- "$3" "$work/err.txt"; then
+		echo "FAIL $1: exit $rc (want $2), stderr:"; cat "$work/err.txt"; fail=1
+	else
+		echo "ok   $1: $(tail -n 1 "$work/err.txt")"
+	fi
+	[ ! -e "$work/out.yml" ] || { echo "FAIL $1: output written"; fail=1; }
+}
+
+mk() { rm -rf "$work/$1"; mkdir -p "$work/$1"; cp "$src"/capture.json "$src"/pose*_board.png "$src"/pose*_dots.png "$work/$1/"; }
+
+mk corrupt
+head -c 3000 "$src/pose03_board.png" > "$work/corrupt/pose03_board.png"
+expect corrupt_png 3 "pose03_board.png.*decode" "$work/corrupt"
+
+mk size
+cp "$other" "$work/size/pose02_dots.png"
+expect wrong_size 3 "pose02.*640x480" "$work/size"
+
+mk missing_file
+rm "$work/missing_file/pose05_dots.png"
+expect missing_image 3 "pose05_dots.png: No such file" "$work/missing_file"
+
+mk json
+sed 's/"inner_rows"/"rows_inner"/' "$src/capture.json" > "$work/json/capture.json"
+expect missing_key 3 "capture.json: board.inner_rows: missing" "$work/json"
+
+mk badjson
+head -c 200 "$src/capture.json" > "$work/badjson/capture.json"
+expect truncated_json 3 "capture.json:.*not valid JSON" "$work/badjson"
+
+expect no_dir 3 "capture.json: No such file" "$work/nonexistent"
+exit $fail
