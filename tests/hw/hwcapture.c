@@ -107,6 +107,8 @@ static int equals(const cvw_image *im, uint8_t (*f)(int, int), int *x0, int *y0)
 
 /* ---- vproj: the virtual projector feeding v4l2loopback ---- */
 
+#define HOLD_FLAG "/tmp/vproj-hold-when-on"
+
 static int vproj(const char *dev, const char *value_path, int w, int h, int period_ms)
 {
 	struct v4l2_format f = { .type = V4L2_BUF_TYPE_VIDEO_OUTPUT };
@@ -142,10 +144,14 @@ static int vproj(const char *dev, const char *value_path, int w, int h, int peri
 	for (;;) {
 		/* The frame shows what the line says at the moment it is made. */
 		int on = read_int(value_path) == 1;
+		/* The stall test's flag: a camera that dies once the projector is on. */
+		if (on && access(HOLD_FLAG, F_OK) == 0)
+			goto next_frame;
 		if (write(fd, on ? dots : amb, (size_t)w * h) != (ssize_t)(w * h)) {
 			fprintf(stderr, "vproj: write %s: %s\n", dev, strerror(errno));
 			return 1;
 		}
+next_frame:
 		next.tv_nsec += (long)period_ms * 1000000;
 		while (next.tv_nsec >= 1000000000) {
 			next.tv_nsec -= 1000000000;
@@ -379,15 +385,24 @@ static int stall(const char *capdev, const char *chip, const char *sys, int w, i
 		;
 	if (rc != -ETIMEDOUT)
 		fail("grab with the feeder stopped: %d %s (want -ETIMEDOUT)", rc, cap_camera_error(cam));
+	kill(feeder, SIGCONT);
+	msleep(100);
+	/* now the camera dies while the projector is on */
+	FILE *hf = fopen(HOLD_FLAG, "w");
+	if (hf)
+		fclose(hf);
 	cap_sequence_config sc = { .settle_ms = 40, .timeout_ms = 300 };
 	cap_sequence_result res = { 0 };
 	rc = cap_sequence_run(cam, p, &sc, &res);
-	printf("  sequence with the camera stalled: %s\n", res.error);
+	printf("  sequence, camera dead once the projector is on: %s (on at %.3f s, off at %.3f s)\n",
+	       res.error, res.timing.projector_on_ns / 1e9, res.timing.projector_off_ns / 1e9);
 	if (rc != -ETIMEDOUT)
 		fail("sequence: %d (%s), want -ETIMEDOUT", rc, res.error);
+	if (res.timing.projector_on_ns < 0)
+		fail("the projector was never switched on: the test missed its point");
 	if (read_int(v0) != 0)
 		fail("projector line on after the camera timed out");
-	kill(feeder, SIGCONT);
+	unlink(HOLD_FLAG);
 	msleep(100);
 	rc = cap_sequence_run(cam, p, &sc, &res);
 	int x, y;
