@@ -678,19 +678,28 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 			unassign(s, i, REC_DOT_AMBIGUOUS);
 	}
 	miss_checks(s, m);
-	flux_checks(s, m);
-	/* dots hanging on a single lattice link */
-	for (i = 0; i < s->n_dots; i++) {
-		if (s->dots[i].row < 0 || i == m)
-			continue;
-		if (support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) < 2)
-			s->comp_of[i] = -2;
-		else
-			s->comp_of[i] = 0;
+	/*
+	 * Aliased edge dots and dots hanging on a single lattice link, until
+	 * none is left (removing one can expose the next).
+	 */
+	for (pass = 0; pass < 16; pass++) {
+		size_t n_drop = 0;
+
+		flux_checks(s, m);
+		for (i = 0; i < s->n_dots; i++) {
+			if (s->dots[i].row < 0 || i == m)
+				continue;
+			s->comp_of[i] = support(s, s->dots[i].row, s->dots[i].col,
+						s->dot_depth[i]) < 2 ? -2 : 0;
+		}
+		for (i = 0; i < s->n_dots; i++)
+			if (s->dots[i].row >= 0 && i != m && s->comp_of[i] == -2) {
+				unassign(s, i, REC_DOT_UNLABELLED);
+				n_drop++;
+			}
+		if (!n_drop)
+			break;
 	}
-	for (i = 0; i < s->n_dots; i++)
-		if (s->dots[i].row >= 0 && i != m && s->comp_of[i] == -2)
-			unassign(s, i, REC_DOT_UNLABELLED);
 
 	/* segmentation: the lattice component of the marker */
 	for (i = 0; i < s->n_dots; i++)

@@ -1,11 +1,40 @@
 add_executable(test_reconstruct test_reconstruct.c test_scans.c synth.c scene.c truth.c)
 target_link_libraries(test_reconstruct PRIVATE reconstruct calib stcv PkgConfig::CJSON m)
 
+# Detection on synthetic frames with known centres, bad input, triangulation.
 foreach(c synthetic_8bit synthetic_16bit no_ambient empty_frame bad_input midpoint)
   add_test(NAME reconstruct.detect.${c} COMMAND test_reconstruct ${c})
 endforeach()
+# Labelling and 3-D on a synthetic station with its own exact truth.
 foreach(c scene_8bit scene_16bit)
   add_test(NAME reconstruct.label.${c} COMMAND test_reconstruct ${c})
+endforeach()
+
+# The simulator's fixture scans, with the calibration estimated from the
+# calibration capture fixtures/calib/std (never the simulator's truth):
+# detection rate, false dots, centroid RMS, zero mislabels, no wall point,
+# the 3-D RMS printed per scan and held to 0.25 mm.
+set(recon_calib ${CMAKE_CURRENT_BINARY_DIR}/calib-std.yml)
+add_test(NAME reconstruct.calib.std
+  COMMAND station calibrate station ${STATION_SOURCE_DIR}/fixtures/calib/std -o ${recon_calib})
+set_tests_properties(reconstruct.calib.std PROPERTIES FIXTURES_SETUP recon_calib LABELS nosan)
+file(GLOB recon_scans LIST_DIRECTORIES true ${STATION_SOURCE_DIR}/fixtures/scans/*)
+foreach(dir ${recon_scans})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/truth.tsv)
+    get_filename_component(scan ${dir} NAME)
+    add_test(NAME reconstruct.scan.${scan}
+      COMMAND test_reconstruct scan ${dir} --calib ${recon_calib} --rms-max 0.25 --min-points 0.9)
+    set_tests_properties(reconstruct.scan.${scan} PROPERTIES FIXTURES_REQUIRED recon_calib)
+  endif()
+endforeach()
+
+# The command line: outputs and bad input.
+set(recon_scan ${STATION_SOURCE_DIR}/fixtures/scans/adolescent-normal)
+foreach(c ok help no_dots corrupt_png missing_file wrong_size calib_missing_key ambient_mismatch)
+  add_test(NAME reconstruct.cli.${c}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:station> ${recon_scan} ${recon_calib} ${c})
+  set_tests_properties(reconstruct.cli.${c} PROPERTIES FIXTURES_REQUIRED recon_calib
+    ENVIRONMENT SCAN16=${STATION_SOURCE_DIR}/fixtures/scans/adolescent-dim)
 endforeach()
 
 # The detection benchmark's driver (tests/bench/detect.sh runs it; not a test).
