@@ -5,7 +5,8 @@ foreach(case projector_roundtrip camera_roundtrip rng truth_fixture
              truth_malformed meta_malformed)
   add_test(NAME sim.model.${case} COMMAND test_sim ${case} ${STATION_SOURCE_DIR})
 endforeach()
-foreach(case centroid_scan centroid_calib occluded_absent count_matches)
+foreach(case centroid_scan centroid_calib occluded_absent count_matches
+             chessboard_order)
   add_test(NAME sim.render.${case} COMMAND test_sim ${case} ${STATION_SOURCE_DIR})
 endforeach()
 # Regenerating a committed scan and one calibration pose gives the same bytes.

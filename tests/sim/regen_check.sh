@@ -3,13 +3,14 @@
 # fixture (a scan, or pose 1 of calib/std) and compares it byte for byte.
 set -eu
 sim=$1 src=$2 work=$3 which=$4
-rm -rf "$work/$which"
 mkdir -p "$work"
 if [ "$which" = calib/std ]; then
+	rm -rf "$work/calib/std"
 	sh "$src/fixtures/regenerate.sh" --sim "$sim" --out "$work" --only calib/std --pose 1 2>/dev/null
 	files="pose01_board.png pose01_dots.png truth_pose01.tsv"
 	dir=calib/std
 else
+	rm -rf "$work/scans/$which"
 	sh "$src/fixtures/regenerate.sh" --sim "$sim" --out "$work" --only "$which" 2>/dev/null
 	files="ambient.png dots.png meta.json truth.tsv"
 	dir=scans/$which

@@ -6,6 +6,9 @@
  */
 #include "fixtures/sim/internal.h"
 
+#include "cv/cv.h"
+
+#include <cjson/cJSON.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -139,6 +142,40 @@ static int render_calib(int pose, struct sim_render **r)
 	return 0;
 }
 
+/* Light of dot d (its Gaussian footprint) at (u, v). */
+static double dot_light(const struct sim_dot *d, double u, double v)
+{
+	const double *c = d->cov;
+	double det = c[0] * c[2] - c[1] * c[1], dx = u - d->u, dy = v - d->v;
+
+	if (!(det > 0))
+		return 0;
+	return d->peak_e *
+	       exp(-0.5 * (c[2] * dx * dx - 2 * c[1] * dx * dy + c[0] * dy * dy) / det);
+}
+
+/* Other dots' light inside the (2 rad + 1)^2 window around dot k (bound). */
+static double window_spill(const struct sim_render *r, size_t k, int rad)
+{
+	const struct sim_dot *a = &r->dot[k];
+	double sum = 0;
+	size_t i;
+
+	for (i = 0; i < r->n_dots; i++) {
+		const struct sim_dot *b = &r->dot[i];
+		double px, py;
+
+		if (i == k || b->peak_e <= 0 || fabs(b->u - a->u) > 200 ||
+		    fabs(b->v - a->v) > 200)
+			continue;
+		/* the window point nearest to b */
+		px = clampd(b->u, lround(a->u) - rad - 0.5, lround(a->u) + rad + 0.5);
+		py = clampd(b->v, lround(a->v) - rad - 0.5, lround(a->v) + rad + 0.5);
+		sum += dot_light(b, px, py) * (2 * rad + 1) * (2 * rad + 1);
+	}
+	return sum;
+}
+
 /* Distance to the nearest other drawn dot (peak_e > 0), image px. */
 static double nearest_drawn(const struct sim_render *r, size_t k)
 {
@@ -171,7 +208,8 @@ static int centroids(const struct sim_render *r, double limit)
 		if (d->visible == SIM_HIDDEN)
 			continue;
 		if (cx - rad < 0 || cy - rad < 0 || cx + rad >= r->width ||
-		    cy + rad >= r->height || nearest_drawn(r, i) < 2 * rad + 2) {
+		    cy + rad >= r->height ||
+		    window_spill(r, i, rad) > 1e-4 * d->peak_e) {
 			skipped++;
 			continue;
 		}
@@ -188,11 +226,12 @@ static int centroids(const struct sim_render *r, double limit)
 		worst = fmax(worst, e);
 		sum2 += e * e;
 		n++;
-		if (e > limit)
-			fprintf(stderr, "dot %d,%d vis %d: centroid %.4f,%.4f vs truth %.4f,%.4f (%.4f px) peak %.0f sum %.0f\n",
-		      d->row, d->col, d->visible, su / s, sv / s, d->u, d->v, e, d->peak_e, s);
+		if (e > limit || (getenv("SIM_TEST_VERBOSE") && e > 0.002))
+			fprintf(stderr, "dot %d,%d vis %d: centroid %.4f,%.4f vs truth %.4f,%.4f (%.4f px) peak %.0f sum %.0f cov %.2f %.2f %.2f\n",
+		      d->row, d->col, d->visible, su / s, sv / s, d->u, d->v, e, d->peak_e, s,
+		      d->cov[0], d->cov[1], d->cov[2]);
 	}
-	CHECK(n > 0 && skipped * 4 < n, "measured %zu, skipped %zu", n, skipped);
+	CHECK(n > 1000 && skipped < n, "measured %zu, skipped %zu", n, skipped);
 	printf("%zu dots: centroid error RMS %.5f px, max %.5f px (%zu crowded/edge skipped)\n",
 	       n, sqrt(sum2 / n), worst, skipped);
 	return 0;
@@ -503,7 +542,7 @@ static int t_meta_malformed(void)
 			{ "\"bit_depth\":\t8", "\"bit_depth\":\t9", "image.bit_depth: must be 8, 10, 12 or 16" },
 			{ "\"height\":\t1200", "\"height\":\t\"1200\"", "image.height: must be a number" },
 			{ "\"marker\":", "\"mraker\":", "projector.marker.row: missing" },
-			{ "\"pitch\":\t0.0078", "\"pitch\":\t0", "projector.pitch: must be in (0, 1)" },
+			{ "\"pitch\":\t0.0072", "\"pitch\":\t0", "projector.pitch: must be in (0, 1)" },
 		};
 		size_t i;
 
@@ -526,6 +565,95 @@ static int t_meta_malformed(void)
 	return 0;
 }
 
+
+/*
+ * The committed calibration frames as a calibration program sees them:
+ * OpenCV finds the chessboard in every pose, in the order of the board
+ * frame of capture.json (first corner = board origin), within a small
+ * error of the true corner projections in truth.json.
+ */
+static double jnum(const cJSON *o, const char *k)
+{
+	const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+
+	return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static int t_chessboard_order(void)
+{
+	char path[4096], err[256], *text;
+	struct sim_camera cam;
+	cJSON *root, *cj, *poses;
+	FILE *f;
+	long n;
+	int k, np;
+	double worst = 0;
+
+	snprintf(path, sizeof(path), "%s/fixtures/calib/std/truth.json", src_dir);
+	f = fopen(path, "rb");
+	CHECK(f, "%s", path);
+	fseek(f, 0, SEEK_END);
+	n = ftell(f);
+	rewind(f);
+	text = calloc(1, (size_t)n + 1);
+	CHECK(fread(text, 1, (size_t)n, f) == (size_t)n, "read");
+	fclose(f);
+	root = cJSON_Parse(text);
+	free(text);
+	CHECK(root, "truth.json does not parse");
+	cj = cJSON_GetObjectItemCaseSensitive(root, "camera");
+	sim_camera_std(&cam);
+	cam.fx = jnum(cj, "fx");
+	cam.fy = jnum(cj, "fy");
+	cam.cx = jnum(cj, "cx");
+	cam.cy = jnum(cj, "cy");
+	cam.k1 = jnum(cj, "k1");
+	cam.k2 = jnum(cj, "k2");
+	cam.p1 = jnum(cj, "p1");
+	cam.p2 = jnum(cj, "p2");
+	cam.k3 = jnum(cj, "k3");
+	poses = cJSON_GetObjectItemCaseSensitive(root, "poses");
+	np = cJSON_GetArraySize(poses);
+	CHECK(np >= 10, "%d poses", np);
+	for (k = 0; k < np; k++) {
+		const cJSON *p = cJSON_GetArrayItem(poses, k);
+		const cJSON *R = cJSON_GetObjectItemCaseSensitive(p, "R");
+		const cJSON *t = cJSON_GetObjectItemCaseSensitive(p, "t");
+		double c[108], s2 = 0, Rm[9], tv[3];
+		cvw_image img;
+		int i, j, rc;
+
+		for (i = 0; i < 9; i++)
+			Rm[i] = cJSON_GetArrayItem(R, i)->valuedouble;
+		for (i = 0; i < 3; i++)
+			tv[i] = cJSON_GetArrayItem(t, i)->valuedouble;
+		snprintf(path, sizeof(path), "%s/fixtures/calib/std/pose%02d_board.png",
+			 src_dir, k + 1);
+		CHECK(cvw_image_read(path, &img, err, sizeof(err)) == 0, "%s", err);
+		rc = cvw_chessboard_find(&img, 9, 6, 0, c, err, sizeof(err));
+		cvw_image_release(&img);
+		CHECK(rc == 0, "pose %d: chessboard not found: %s", k + 1, err);
+		for (j = 0; j < 6; j++)
+			for (i = 0; i < 9; i++) {
+				double X[3] = { i * 25.0, j * 25.0, 0 }, u, v, e;
+				int q;
+
+				m3_mul_v(Rm, X, X);
+				for (q = 0; q < 3; q++)
+					X[q] += tv[q];
+				cam_project(&cam, X, &u, &v);
+				e = hypot(c[2 * (j * 9 + i)] - u, c[2 * (j * 9 + i) + 1] - v);
+				CHECK(e < 0.5, "pose %d corner %d,%d off by %.3f px", k + 1, i, j, e);
+				s2 += e * e;
+				worst = fmax(worst, e);
+			}
+		printf("pose %d: corners RMS %.4f px vs truth\n", k + 1, sqrt(s2 / 54));
+	}
+	printf("worst corner %.4f px\n", worst);
+	cJSON_Delete(root);
+	return 0;
+}
+
 static const struct {
 	const char *name;
 	int (*fn)(void);
@@ -540,6 +668,7 @@ static const struct {
 	{ "truth_fixture", t_truth_fixture },
 	{ "truth_malformed", t_truth_malformed },
 	{ "meta_malformed", t_meta_malformed },
+	{ "chessboard_order", t_chessboard_order },
 };
 
 int main(int argc, char **argv)
