@@ -70,7 +70,7 @@ static const struct key keys[] = {
 	  "v4l2: the device node; libcamera: the camera id (empty = the first)",
 	  NULL, 0 },
 	{ "camera", "replay_dir", T_PATH, OFF(replay_dir), 0, 0,
-	  "fixtures/scans/back",
+	  "fixtures/scans/adolescent-normal",
 	  "replay: scan directory with ambient.png and dots.png", NULL, 0 },
 	{ "camera", "width", T_INT, OFF(cam_width), 0, 16384, "0",
 	  "Frame width in pixels (0 = the device's default)", NULL, 0 },

@@ -172,7 +172,11 @@ int st_pipeline_open(const st_config *cfg, const char *replay_dir,
 		cc.backend = CAP_BACKEND_REPLAY;
 		cc.device = p->replay_dir;
 		cc.projector = p->proj;
-		cc.fps = 200; /* a recorded scan needs no real frame rate */
+		/* A recorded scan needs no real frame rate: as fast as the
+		 * exposure allows (1 ms of readout between frames). */
+		cc.fps = 1e6 / ((double)p->cfg.exposure_us + 1000.0);
+		if (cc.fps > 200)
+			cc.fps = 200;
 		break;
 	}
 	cc.width = p->cfg.cam_width;

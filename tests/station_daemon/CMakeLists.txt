@@ -13,3 +13,37 @@ add_test(NAME station.config.repo_file COMMAND test_station_daemon config_repo_f
 foreach(c patient_ids write_list fault_no_half_visit leftover_removed reindex)
   add_test(NAME station.store.${c} COMMAND test_station_daemon store_${c})
 endforeach()
+
+# The daemon and the replay run on a committed fixture scan, with a
+# calibration made from the simulator's ground truth (so that they test the
+# wiring, not the calibration). SKIP (77) while the fixtures are missing.
+set(st_scan ${STATION_SOURCE_DIR}/fixtures/scans/adolescent-normal)
+set(st_truth ${STATION_SOURCE_DIR}/fixtures/calib/std/truth.json)
+if(TARGET stationd)
+  add_test(NAME station.daemon.check_config COMMAND test_station_daemon daemon_check_config
+    $<TARGET_FILE:stationd>)
+  foreach(c notify_stop refuse_peer capture disk_full reload)
+    add_test(NAME station.daemon.${c} COMMAND test_station_daemon daemon_${c}
+      $<TARGET_FILE:stationd> ${st_scan} ${st_truth})
+  endforeach()
+  add_test(NAME station.daemon.sigterm_mid_capture COMMAND test_station_daemon
+    daemon_sigterm_mid_capture $<TARGET_FILE:stationd> $<TARGET_FILE:station> ${st_scan} ${st_truth})
+  add_test(NAME station.daemon.soak COMMAND test_station_daemon daemon_soak
+    $<TARGET_FILE:stationd> ${st_scan} ${st_truth} 500)
+  set_tests_properties(station.daemon.soak PROPERTIES LABELS "soak;nosan" TIMEOUT 900)
+endif()
+foreach(c end_to_end bad_input)
+  add_test(NAME station.replay.${c} COMMAND test_station_daemon replay_${c}
+    $<TARGET_FILE:station> ${st_scan} ${st_truth})
+endforeach()
+
+get_property(st_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${st_tests})
+  get_test_property(${t} TIMEOUT to)
+  if(NOT to)
+    set_tests_properties(${t} PROPERTIES TIMEOUT 120)
+  endif()
+  set_tests_properties(${t} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
+find_package(Threads REQUIRED)
+target_link_libraries(test_station_daemon PRIVATE Threads::Threads)

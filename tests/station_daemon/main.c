@@ -74,20 +74,24 @@ void t_rmtree(const char *path)
 	X(store_write_list)                                                  \
 	X(store_fault_no_half_visit)                                         \
 	X(store_leftover_removed)                                            \
-	X(store_reindex)
+	X(store_reindex)                                                      \
+	X(daemon_check_config)                                               \
+	X(daemon_notify_stop)                                                \
+	X(daemon_refuse_peer)                                                \
+	X(daemon_capture)                                                    \
+	X(daemon_sigterm_mid_capture)                                        \
+	X(daemon_disk_full)                                                  \
+	X(daemon_reload)                                                     \
+	X(daemon_soak)                                                       \
+	X(replay_end_to_end)                                                 \
+	X(replay_bad_input)
 
 #define DECL(n) int t_##n(int argc, char **argv);
 CASES(DECL)
-#ifdef T_DAEMON_CASES
-T_DAEMON_CASES(DECL)
-#endif
 
 static const t_case cases[] = {
 #define ENTRY(n) { #n, t_##n },
 	CASES(ENTRY)
-#ifdef T_DAEMON_CASES
-	T_DAEMON_CASES(ENTRY)
-#endif
 };
 
 int main(int argc, char **argv)
