@@ -555,6 +555,32 @@ static void draw_help(vw_gfx *g, int w, int h)
 	ovl_text(g, 22, 22, 2, t, white);
 }
 
+/* The mirror line of the asymmetry map, dashed, through the model's depth
+ * centre, rotated with the model. */
+static void draw_midline(vw_gfx *g, const vw_scene *s, const vw_view *v,
+			 double scale, double aw, int w, int h)
+{
+	static const float c[4] = { 0.10f, 0.10f, 0.12f, 0.8f };
+	double p[2][2];
+	int k, i, n = 24;
+
+	(void)w;
+	for (k = 0; k < 2; k++) {
+		double d[3] = { s->midline_x - s->centre[0],
+				(k ? s->hi[1] : s->lo[1]) - s->centre[1], 0 };
+		double ex = v->rot[0] * d[0] + v->rot[1] * d[1] + v->rot[2] * d[2];
+		double ey = v->rot[3] * d[0] + v->rot[4] * d[1] + v->rot[5] * d[2];
+
+		p[k][0] = aw / 2 + ex * scale + v->pan[0];
+		p[k][1] = h / 2.0 - ey * scale - v->pan[1];
+	}
+	for (i = 0; i < n; i += 2)
+		ovl_line(g, p[0][0] + (p[1][0] - p[0][0]) * i / n,
+			 p[0][1] + (p[1][1] - p[0][1]) * i / n,
+			 p[0][0] + (p[1][0] - p[0][0]) * (i + 1) / n,
+			 p[0][1] + (p[1][1] - p[0][1]) * (i + 1) / n, 1.5, c);
+}
+
 int vw_gfx_draw_scene(vw_gfx *g, const vw_scene *s, const vw_view *v, int w,
 		      int h)
 {
@@ -618,6 +644,8 @@ int vw_gfx_draw_scene(vw_gfx *g, const vw_scene *s, const vw_view *v, int w,
 	glBindVertexArray(0);
 
 	g->ovl_oom = 0;
+	if (v->color == VW_COLOR_ASYMMETRY)
+		draw_midline(g, s, v, scale, aw, w, h);
 	if (v->color_bar)
 		draw_color_bar(g, s, v, w, h);
 	snprintf(status, sizeof(status), "STEP %g DEG   H: HELP",

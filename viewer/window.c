@@ -145,8 +145,22 @@ int vw_window_open(const vw_scene *s, const vw_view *v, int w, int h,
 		win->view = *v;
 	else
 		vw_view_init(&win->view);
-	if (w <= 0 || h <= 0)
-		vw_view_fit_size(s, &win->view, 800, &w, &h);
+	if (w <= 0 || h <= 0) {
+		int max_px = 800;
+
+		/* At most 85 % of the screen's height (glfwInit may run twice;
+		 * base_close terminates once). */
+		if (glfwInit()) {
+			GLFWmonitor *mon = glfwGetPrimaryMonitor();
+			const GLFWvidmode *mode = mon ? glfwGetVideoMode(mon) : NULL;
+
+			if (mode && mode->height > 0 && 0.85 * mode->height < max_px)
+				max_px = (int)(0.85 * mode->height);
+			if (max_px < 300)
+				max_px = 300;
+		}
+		vw_view_fit_size(s, &win->view, max_px, &w, &h);
+	}
 	rc = base_open(&win->b, WIN_DISPLAY, w, h, title, err, err_len);
 	if (rc) {
 		free(win);
