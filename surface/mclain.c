@@ -508,7 +508,13 @@ static size_t st_cells, st_pts, st_rings, st_edges, st_front;
 #define STAT(x) ((void)0)
 #endif
 
-static inline void scan_cell(surf_mclain *m, search *s, int ci, int cj)
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
 	size_t c = (size_t)cj * m->gx + ci;
 	uint32_t end = m->cstart[c + 1];
