@@ -854,9 +854,21 @@ static void drop_merged(rec_session *s)
 		n = neighbours(s, i, r, s->ring, s->ring + half, half);
 		if (n < 3)
 			continue;
-		if (d->flux > 1.3 * rec_select(s->ring, n, n / 2) &&
-		    d->sigma > 1.1 * rec_select(s->ring + half, n, n / 2))
-			s->comp_mark[i] = 1;
+		{
+			double fmax_nb = 0;
+			size_t k2;
+
+			for (k2 = 0; k2 < n; k2++)
+				if (s->ring[k2] > fmax_nb)
+					fmax_nb = s->ring[k2];
+			double fmed = rec_select(s->ring, n, n / 2);
+			double smed = rec_select(s->ring + half, n, n / 2);
+
+			if ((d->flux > 1.3 * fmed && d->flux > 1.15 * fmax_nb &&
+			     d->sigma > 1.1 * smed) ||
+			    (d->flux > 1.2 * fmed && d->sigma > 1.25 * smed))
+				s->comp_mark[i] = 1;
+		}
 	}
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->comp_mark[i]) {
