@@ -2,9 +2,9 @@
 //   node bench_delaunator.js FILE REPS  ->  "triangles best_seconds"
 'use strict';
 const fs = require('fs');
-const path = require('path');
-const modDir = process.env.DELAUNATOR_DIR;
-const Delaunator = require(path.join(modDir, 'node_modules', 'delaunator'));
+// the package is an ES module; its UMD build, copied to a .cjs file by the
+// script, loads with require()
+const Delaunator = require(process.env.DELAUNATOR_CJS);
 const buf = fs.readFileSync(process.argv[2]);
 const n = Number(buf.readBigUInt64LE(0));
 const coords = new Float64Array(2 * n);

@@ -2,6 +2,8 @@
  * Our side of the McLain benchmark, and the input generator for all peers.
  *   bench_mclain gen uniform|lattice|back N FILE   write the input
  *   bench_mclain FILE REPS                         triangulate
+ *   bench_mclain constrained REPS                  the back under its
+ *                                                  outline (constrained)
  * The file format is the robustness sets' (little-endian uint64 n, then n
  * pairs of float64). Prints "triangles best_seconds": the best of REPS
  * triangulations (workspace allocated once, outside the timing).
@@ -42,6 +44,50 @@ static int gen(const char *kind, size_t n, const char *path)
 	return 0;
 }
 
+/* The 2,000-point back (50 rows x 40 columns, row-major) constrained by its
+ * outline: the lattice border, as the boundary from labels gives it. */
+static int constrained(int reps)
+{
+	double xy[2 * 2000];
+	surf_point p[2000];
+	surf_tri t[4000];
+	uint32_t poly[200];
+	size_t n = bench_make("back", 2000, xy), k = 0, nt = 0;
+	surf_mclain_opts o = { 0 };
+	surf_mclain *m;
+	double best = 1e30;
+
+	for (size_t i = 0; i < n; i++)
+		p[i] = (surf_point){ xy[2 * i], xy[2 * i + 1], 0 };
+	for (int c = 0; c < 40; c++)
+		poly[k++] = (uint32_t)c;
+	for (int r = 1; r < 50; r++)
+		poly[k++] = (uint32_t)(r * 40 + 39);
+	for (int c = 38; c >= 0; c--)
+		poly[k++] = (uint32_t)(49 * 40 + c);
+	for (int r = 48; r >= 1; r--)
+		poly[k++] = (uint32_t)(r * 40);
+	o.boundary = poly;
+	o.n_boundary = k;
+	if (surf_mclain_new(n, &m))
+		return 1;
+	for (int r = 0; r < reps; r++) {
+		double t0 = now();
+		int ret = surf_mclain_run(m, p, n, &o, t, 4000, &nt, NULL);
+		double dt = now() - t0;
+
+		if (ret) {
+			fprintf(stderr, "surf_mclain_run: %s\n", surf_strerror(ret));
+			return 1;
+		}
+		if (dt < best)
+			best = dt;
+	}
+	printf("%zu %.6f\n", nt, best);
+	surf_mclain_free(m);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	uint64_t n;
@@ -55,9 +101,12 @@ int main(int argc, char **argv)
 
 	if (argc == 5 && !strcmp(argv[1], "gen"))
 		return gen(argv[2], strtoul(argv[3], NULL, 10), argv[4]);
+	if (argc == 3 && !strcmp(argv[1], "constrained"))
+		return constrained(atoi(argv[2]));
 	if (argc != 3) {
-		fprintf(stderr, "usage: %s gen KIND N FILE | %s FILE REPS\n",
-			argv[0], argv[0]);
+		fprintf(stderr,
+			"usage: %s gen KIND N FILE | %s FILE REPS | %s constrained REPS\n",
+			argv[0], argv[0], argv[0]);
 		return 2;
 	}
 	reps = atoi(argv[2]);

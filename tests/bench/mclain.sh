@@ -41,7 +41,8 @@ if [ -n "$missing" ]; then
 fi
 echo "npm install delaunator (in $work)" >&2
 (cd "$work" && npm install --silent --no-audit --no-fund delaunator >&2)
-# the UMD build works with require() whatever the package's module type
+# the package is an ES module: its UMD build, as .cjs, loads with require()
+cp "$work/node_modules/delaunator/delaunator.js" "$work/delaunator.cjs"
 dl_ver=$(node -e "console.log(require('$work/node_modules/delaunator/package.json').version)")
 
 # ---- build
@@ -62,7 +63,7 @@ now_ns() { date +%s%N; }
 peers="mclain cgal qhull delaunator"
 runp() { # peer file reps
 	case $1 in
-	delaunator) DELAUNATOR_DIR="$work" node "$here/bench_delaunator.js" "$2" "$3" ;;
+	delaunator) DELAUNATOR_CJS="$work/delaunator.cjs" node "$here/bench_delaunator.js" "$2" "$3" ;;
 	*) "$work/$1" "$2" "$3" ;;
 	esac
 }
@@ -120,6 +121,9 @@ bench_one() { # kind n
 
 mismatch=0
 bench_one back 2000
+out=$("$work/mclain" constrained 20)
+printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' back-c 2000 mclain \
+	"${out% *}" "$(ms "${out#* }")" - - "(constrained by its outline; no peer)"
 for kind in uniform lattice; do
 	for n in $sizes; do
 		bench_one "$kind" "$n"
