@@ -101,6 +101,10 @@ edit_bad_input)
 	printf '0\n1\n99\n' > lattice.final_bound
 	expect 3 "$station" edit-boundary lattice --script /dev/null
 	grep -q "lattice.final_bound" err.txt || fail "bad boundary not named"
+	# Self-crossing (29-6 crosses 13-0): loads, cannot be saved as it is.
+	printf '0\n5\n29\n6\n13\n' > lattice.final_bound
+	expect 1 "$station" edit-boundary lattice --script /dev/null
+	grep -q "cannot save: line .* crosses line" err.txt || fail "crossing not explained"
 	rm lattice.final_bound
 	expect 3 "$station" edit-boundary empty --boundary lattice.boundary --script /dev/null
 	grep -q "empty" err.txt || fail "empty model not named"
