@@ -12,19 +12,29 @@ endforeach()
 
 # The simulator's fixture scans, with the calibration estimated from the
 # calibration capture fixtures/calib/std (never the simulator's truth):
-# detection rate, false dots, centroid RMS, zero mislabels, no wall point,
-# the 3-D RMS printed per scan and held to 0.25 mm.
+#   reconstruct.scan.*      detection rate, false dots, centroid RMS, zero
+#                           mislabels, no wall point, coverage; 3-D printed
+#   reconstruct.accuracy.*  3-D RMS <= 0.25 mm over the back (the system
+#                           target: calibration and reconstruction together)
+#   reconstruct.model.*     3-D RMS <= 0.25 mm with the simulator's own
+#                           station model (meta.json): the reconstruction
+#                           alone, without the calibration's error
 set(recon_calib ${CMAKE_CURRENT_BINARY_DIR}/calib-std.yml)
 add_test(NAME reconstruct.calib.std
   COMMAND station calibrate station ${STATION_SOURCE_DIR}/fixtures/calib/std -o ${recon_calib})
-set_tests_properties(reconstruct.calib.std PROPERTIES FIXTURES_SETUP recon_calib LABELS nosan)
+set_tests_properties(reconstruct.calib.std PROPERTIES FIXTURES_SETUP recon_calib)
 file(GLOB recon_scans LIST_DIRECTORIES true ${STATION_SOURCE_DIR}/fixtures/scans/*)
 foreach(dir ${recon_scans})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/truth.tsv)
     get_filename_component(scan ${dir} NAME)
     add_test(NAME reconstruct.scan.${scan}
-      COMMAND test_reconstruct scan ${dir} --calib ${recon_calib} --rms-max 0.25 --min-points 0.9)
-    set_tests_properties(reconstruct.scan.${scan} PROPERTIES FIXTURES_REQUIRED recon_calib)
+      COMMAND test_reconstruct scan ${dir} --calib ${recon_calib} --min-points 0.9)
+    add_test(NAME reconstruct.accuracy.${scan}
+      COMMAND test_reconstruct scan ${dir} --calib ${recon_calib} --rms-max 0.25)
+    set_tests_properties(reconstruct.scan.${scan} reconstruct.accuracy.${scan}
+      PROPERTIES FIXTURES_REQUIRED recon_calib)
+    add_test(NAME reconstruct.model.${scan}
+      COMMAND test_reconstruct scan ${dir} --meta-calib --rms-max 0.25)
   endif()
 endforeach()
 
