@@ -164,7 +164,7 @@ int calib_pose_measure(const calib_capture_desc *desc,
 	if (board->width != desc->width || board->height != desc->height ||
 	    dots->width != desc->width || dots->height != desc->height) {
 		calib_set_err(err, err_len,
-			      "%s: images are %dx%d and %dx%d, the capture says %dx%d",
+			      "%s: board image %dx%d, dots image %dx%d, the capture says %dx%d",
 			      out->name, board->width, board->height, dots->width,
 			      dots->height, desc->width, desc->height);
 		return CALIB_E_SIZE;

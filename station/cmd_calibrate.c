@@ -471,7 +471,7 @@ static int cmd_station(int argc, char **argv)
 		cvw_image_release(&b);
 		cvw_image_release(&d);
 		if (rc) {
-			fprintf(stderr, "station calibrate station: %s/%s: %s\n", dir, files[2 * i], err);
+			fprintf(stderr, "station calibrate station: %s (%s, %s): %s\n", dir, files[2 * i], files[2 * i + 1], err);
 			ret = rc == CALIB_E_SIZE ? ST_EXIT_INPUT : ST_EXIT_FAIL;
 			goto out;
 		}
