@@ -1025,6 +1025,8 @@ static int boundary_prepare(surf_mclain *m, const surf_point *pts,
 			b = m->dup_of[b];
 		if (k > 0 && m->poly[k - 1] == b)
 			continue;
+		if (k >= n_pts) /* more vertices than points: one repeats */
+			return SURF_E_BOUNDARY;
 		m->poly[k++] = b;
 	}
 	while (k > 1 && m->poly[k - 1] == m->poly[0])

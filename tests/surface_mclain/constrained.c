@@ -347,6 +347,16 @@ static int case_errors(void)
 	fold[2] = 2;
 	if (run("fold", &s, fold, 3, NULL, 0, NULL, 0, SURF_E_BOUNDARY, NULL))
 		return 1;
+	/* far more vertices than points (all repeats): no overflow */
+	{
+		static uint32_t many[200];
+
+		for (int i = 0; i < 200; i++)
+			many[i] = (uint32_t)((i * 7) % 25);
+		if (run("many", &s, many, 200, NULL, 0, NULL, 0,
+			SURF_E_BOUNDARY, NULL))
+			return 1;
+	}
 	/* a vertex touching a non-adjacent segment */
 	fold[0] = 0;
 	fold[1] = 4;
