@@ -54,7 +54,7 @@ static const struct key keys[] = {
 	  "Visits are stored under DIR/<patient>/<date-time>/ and indexed in DIR/index.sqlite",
 	  NULL, 0 },
 	{ "station", "calibration", T_PATH, OFF(calibration), 1, 0,
-	  "fixtures/calib/std/calib.yml",
+	  "data/calib-std.yml",
 	  "Calibration file (OpenCV YAML, from `station calibrate`)", NULL, 0 },
 	{ "station", "default_patient", T_STRING, OFF(default_patient), 1, 0,
 	  "unassigned",
@@ -635,8 +635,11 @@ static int check_path(struct parse *p, size_t offset, int want_dir)
 	if (stat(path, &st) != 0 || access(path, R_OK) != 0) {
 		int e = errno;
 
-		report(p, cfg->line[k - keys], "%s.%s: %s: %s", k->section,
-		       k->key, path, strerror(e));
+		report(p, cfg->line[k - keys], "%s.%s: %s: %s%s", k->section,
+		       k->key, path, strerror(e),
+		       offset == offsetof(st_config, calibration) && e == ENOENT ?
+			       " (make it with `station calibrate station CAPTURE_DIR -o FILE`)" :
+			       "");
 		return -e;
 	}
 	if (want_dir && !S_ISDIR(st.st_mode)) {

@@ -369,7 +369,7 @@ int t_config_relative_paths(int argc, char **argv)
 	/* check_files names the key and its line. */
 	CHECK(st_config_check_files(&cfg, t_msgs_add, &m, &n_err) < 0);
 	CHECK(n_err == 2);
-	CHECK(t_msgs_has(&m, "x/y/station.conf:2: station.calibration: /abs/c.yml: No such file or directory"));
+	CHECK(t_msgs_has(&m, "x/y/station.conf:2: station.calibration: /abs/c.yml: No such file or directory (make it with `station calibrate station CAPTURE_DIR -o FILE`)"));
 	if (t_failures)
 		t_msgs_dump(&m);
 	/* st_config_load with a file that does not exist. */

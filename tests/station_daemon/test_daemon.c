@@ -844,6 +844,42 @@ static struct truth_pt *truth_read(const char *path, size_t *n)
 	return t;
 }
 
+/* Copies `repo` to the test's config, replacing the keys that name
+ * places: the calibration, the data, the socket; replay_dir made absolute. */
+static int repo_conf(struct tst *t, const char *repo, const char *calib)
+{
+	FILE *in = fopen(repo, "r"), *out = fopen(t->conf, "w");
+	char line[1024];
+	int n_replaced = 0;
+
+	if (!in || !out) {
+		if (in)
+			fclose(in);
+		if (out)
+			fclose(out);
+		return -errno;
+	}
+	while (fgets(line, sizeof(line), in)) {
+		if (!strncmp(line, "calibration =", 13)) {
+			fprintf(out, "calibration = %s\n", calib);
+			n_replaced++;
+		} else if (!strncmp(line, "data_dir =", 10)) {
+			fprintf(out, "data_dir = data\n");
+			n_replaced++;
+		} else if (!strncmp(line, "socket =", 8)) {
+			fprintf(out, "socket = s.sock\n");
+			n_replaced++;
+		} else if (!strncmp(line, "replay_dir =", 12)) {
+			fprintf(out, "replay_dir = %s\n", t->scan);
+			n_replaced++;
+		} else {
+			fputs(line, out);
+		}
+	}
+	fclose(in);
+	return fclose(out) == 0 && n_replaced == 4 ? 0 : -EINVAL;
+}
+
 int t_replay_end_to_end(int argc, char **argv)
 {
 	struct tst t;
@@ -852,7 +888,7 @@ int t_replay_end_to_end(int argc, char **argv)
 	struct truth_pt *tr;
 	size_t n_truth, n_vis = 0, n_pts = 0, n_lab = 0, n_other = 0, i;
 	size_t n_tris = 0;
-	double se = 0, maxe = 0;
+	double se = 0, maxe = 0, rms_limit = 0.25;
 	FILE *fa, *fl;
 	int rc;
 
@@ -861,7 +897,20 @@ int t_replay_end_to_end(int argc, char **argv)
 	rc = tst_init(&t, argv[2], argv[3]);
 	if (rc)
 		return rc;
-	CHECK(tst_conf(&t, NULL) == 0);
+	if (argc >= 6) {
+		/* The repository's station.conf with a real calibration (from
+		 * `station calibrate`), its paths made to point here. */
+		if (access(argv[5], R_OK) != 0) {
+			fprintf(stderr, "SKIP: no calibration %s\n", argv[5]);
+			tst_fini(&t);
+			return 77;
+		}
+		CHECK(repo_conf(&t, argv[4], argv[5]) == 0);
+		if (argc >= 7)
+			rms_limit = strtod(argv[6], NULL);
+	} else {
+		CHECK(tst_conf(&t, NULL) == 0);
+	}
 	snprintf(errf, sizeof(errf), "%s/capture.err", t.dir);
 	rc = run_capture(argv[1], (char *[]){ argv[1], "capture", "--config", t.conf,
 					     "--replay", (char *)t.scan, "--patient",
@@ -932,8 +981,10 @@ int t_replay_end_to_end(int argc, char **argv)
 		n_pts, n_vis, n_other, n_lab ? sqrt(se / (double)n_lab) : -1.0, maxe);
 	CHECK(n_other * 100 <= n_pts); /* at most 1 % */
 	CHECK(n_pts >= n_vis * 95 / 100);
-	CHECK(n_lab && sqrt(se / (double)n_lab) <= 0.25); /* SPEC 4.3 */
-	CHECK(maxe <= 1.5);
+	/* SPEC 4.3 with the exact calibration; with a measured one (repo
+	 * config) the limit comes from the command line. */
+	CHECK(n_lab && sqrt(se / (double)n_lab) <= rms_limit);
+	CHECK(maxe <= 6 * rms_limit);
 
 	/* The surface: valid indices, about 2 triangles per point. */
 	snprintf(p, sizeof(p), "%s/A.surface", visit);
