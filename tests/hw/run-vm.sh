@@ -19,7 +19,9 @@
 # Downloads (apt-get download, no install) and module builds are cached
 # in WORKDIR; a warm run takes about a minute.
 set -euo pipefail
-BIN=$1 W=$2 RESULTS=$3
+[ $# = 3 ] || { echo "usage: $0 HWCAPTURE WORKDIR RESULTS" >&2; exit 2; }
+mkdir -p "$2" "$(dirname "$3")"
+BIN=$(readlink -f "$1") W=$(readlink -f "$2") RESULTS=$(readlink -f "$3")
 ACCEL=${ACCEL:-auto}
 GUEST_TIMEOUT=${GUEST_TIMEOUT:-240}
 T0=$(date +%s)
