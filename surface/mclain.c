@@ -1444,10 +1444,16 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 			return SURF_E_INDEX;
 		m->flag[opts->deleted[i]] = PF_DELETED;
 	}
-	for (size_t i = 0; i < n_pts; i++)
-		if (m->flag[i] == PF_USE &&
-		    (!isfinite(pts[i].x) || !isfinite(pts[i].y)))
+	for (size_t i = 0; i < n_pts; i++) {
+		if (m->flag[i] != PF_USE)
+			continue;
+		if (!isfinite(pts[i].x) || !isfinite(pts[i].y))
 			return SURF_E_NONFINITE;
+		/* beyond this the in-circle products could overflow */
+		if (fabs(pts[i].x) > SURF_MCLAIN_MAX_COORD ||
+		    fabs(pts[i].y) > SURF_MCLAIN_MAX_COORD)
+			return -ERANGE;
+	}
 
 	/* the (empty) line table doubles as the dedup table: 2 (tmask + 1)
 	 * uint32 slots >= 2 n */

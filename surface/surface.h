@@ -126,6 +126,13 @@ typedef struct surf_mclain_report {
 	uint32_t first_duplicate_of;
 } surf_mclain_report;
 
+/*
+ * The largest |x| or |y| a run accepts (-ERANGE beyond): the exact
+ * predicates' products stay finite up to it. (Differences below about
+ * 1e-70 would underflow them: keep points at least that far apart.)
+ */
+#define SURF_MCLAIN_MAX_COORD 1e60
+
 /* Triangles a run on n points can produce at most: 2n - 5 (0 for n < 3). */
 size_t surf_mclain_bound(size_t n_pts);
 
@@ -141,7 +148,8 @@ size_t surf_mclain_bound(size_t n_pts);
  * Errors: SURF_E_TOO_FEW (fewer than 3 distinct points used),
  * SURF_E_COLLINEAR, SURF_E_DUPLICATE (strict), SURF_E_NONFINITE (in a
  * point not deleted), SURF_E_BOUNDARY, SURF_E_INDEX (a boundary or deleted
- * index >= n_pts), SURF_E_CAPACITY, -EINVAL (NULL arguments, n_pts above
+ * index >= n_pts), SURF_E_CAPACITY, -ERANGE (a coordinate beyond
+ * SURF_MCLAIN_MAX_COORD), -EINVAL (NULL arguments, n_pts above
  * max_pts), -ENOMEM (constrained only), -EDOM (an internal inconsistency:
  * a bug, never expected). The report is filled as far as the run got.
  */

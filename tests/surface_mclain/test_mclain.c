@@ -483,6 +483,23 @@ static int case_nonfinite(void)
 	rc = run_check("inf", p, 5, NULL, NULL, SURF_E_NONFINITE, NULL);
 	if (rc)
 		return rc;
+	p[4].x = 1e61;
+	p[4].y = 0;
+	rc = run_check("range", p, 5, NULL, NULL, -ERANGE, NULL);
+	if (rc)
+		return rc;
+	{
+		/* at the limit, all at that scale (the validator's float areas
+		 * cannot mix 1 and 1e60) */
+		surf_point q[5] = { { 0, 0, 0 }, { 1e60, 0, 0 }, { 0, 1e60, 0 },
+				    { -1e60, -1e60, 0 }, { 3e59, 7e59, 0 } };
+
+		rc = run_check("range_max", q, 5, NULL, NULL, 0, NULL);
+	}
+	if (rc)
+		return rc;
+	p[4].x = 1;
+	p[4].y = INFINITY;
 	/* a deleted non-finite point is simply left out */
 	o.deleted = &del;
 	o.n_deleted = 1;
