@@ -83,11 +83,10 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
 	}
 }
 
-/* Threshold mask of row y: dots - ambient above the interpolated threshold. */
+/* Threshold mask of row y: dots - ambient above the integer threshold T. */
 static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
-		     const float *A, const float *B, float f, uint8_t *m)
+		     const int32_t *T, uint8_t *m)
 {
-	const float g = 1 - f;
 	int x;
 
 	if (d->depth == 8) {
@@ -96,10 +95,10 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 
 		if (pa)
 			for (x = 0; x < w; x++)
-				m[x] = (float)((int)pd[x] - (int)pa[x]) > g * A[x] + f * B[x];
+				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T[x];
 		else
 			for (x = 0; x < w; x++)
-				m[x] = (float)pd[x] > g * A[x] + f * B[x];
+				m[x] = (int32_t)pd[x] > T[x];
 	} else {
 		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
 							(size_t)y * d->stride);
@@ -108,10 +107,10 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 
 		if (pa)
 			for (x = 0; x < w; x++)
-				m[x] = (float)((int)pd[x] - (int)pa[x]) > g * A[x] + f * B[x];
+				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T[x];
 		else
 			for (x = 0; x < w; x++)
-				m[x] = (float)pd[x] > g * A[x] + f * B[x];
+				m[x] = (int32_t)pd[x] > T[x];
 	}
 }
 
@@ -244,10 +243,15 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 		const float *A, *B;
 		size_t cur0 = s->n_runs, p = prev0;
 
-		ylerp(s, y, &ta, &tb, &f);
-		A = s->thr_rows + (size_t)ta * w;
-		B = s->thr_rows + (size_t)tb * w;
-		row_mask(d, a, y, w, A, B, f, s->mask);
+		if (y % 8 == 0) {
+			/* the threshold interpolated at this band of 8 rows */
+			ylerp(s, y < s->h - 4 ? y + 4 : y, &ta, &tb, &f);
+			A = s->thr_rows + (size_t)ta * w;
+			B = s->thr_rows + (size_t)tb * w;
+			for (x = 0; x < w; x++)
+				s->thr_int[x] = (int32_t)floorf((1 - f) * A[x] + f * B[x]);
+		}
+		row_mask(d, a, y, w, s->thr_int, s->mask);
 		memset(s->mask + w, 0, 16);
 		x = 0;
 		while (x < w) {
@@ -435,7 +439,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		b = *bg_io;
 	} else {
 		double rin = 3.5 * (fixed_sw > 0 ? fmax(fixed_sw, sig0) : sig0) + 1.0;
-		double rout = rin + 1.5;
+		double rout = rin + 1.0;
 		int Rr = (int)ceil(rout), x, y;
 		size_t n = 0;
 
@@ -529,7 +533,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 			cy = (int)lround(v);
 			window_load(s, d, a, cx, cy, R, b, sub, n_sub);
 		}
-		if (fixed_sw > 0 ? fabs(du) < 2e-4 && fabs(dv) < 2e-4 :
+		if (fixed_sw > 0 ? fabs(du) < 1e-3 && fabs(dv) < 1e-3 :
 				   fabs(du) < 0.01 && fabs(dv) < 0.01 &&
 					   fabs(sd - sw) < 0.02)
 			break;
@@ -849,7 +853,8 @@ static void drop_merged(rec_session *s)
 		size_t n;
 
 		s->comp_mark[i] = 0;
-		if (d->marker)
+		/* both tests need a blob wider than the frame's typical dot */
+		if (d->marker || d->sigma < 1.05 * s->sum.dot_sigma)
 			continue;
 		n = neighbours(s, i, r, s->ring, s->ring + half, half);
 		if (n < 3)
@@ -1112,14 +1117,19 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 				  (size_t)s->ntx * s->nty / 2);
 
 	rec_hash_build(s);
-	for (i = 0; i < n; i++) {
-		double dist;
+	{
+		/* the dot pitch in the image: median nearest-neighbour distance of a sample */
+		size_t n_s = n < 257 ? n : 257, k;
 
-		rec_hash_nearest(s, s->dots[i].u, s->dots[i].v, 4.0 * s->gcell,
-				 (int32_t)i, &dist);
-		s->tmp[i] = dist > 0 ? (float)dist : 1e9f;
+		for (k = 0; k < n_s; k++) {
+			double dist;
+
+			rec_hash_nearest(s, s->dots[k * n / n_s].u, s->dots[k * n / n_s].v,
+					 4.0 * s->gcell, (int32_t)(k * n / n_s), &dist);
+			s->tmp[k] = dist > 0 ? (float)dist : 1e9f;
+		}
+		s->pitch_px = rec_select(s->tmp, n_s, n_s / 2);
 	}
-	s->pitch_px = rec_select(s->tmp, n, n / 2);
 	if (s->pitch_px > 1e8)
 		s->pitch_px = 4.0 * s->gcell;
 	find_marker(s);

@@ -45,6 +45,7 @@ struct rec_session {
 	float *tile_bg, *tile_sig;
 	float *samp;          /* samples of one tile */
 	float *thr_rows;      /* nty x w: threshold interpolated along x */
+	int32_t *thr_int;     /* w: integer threshold of the current rows */
 	float *bg_rows;       /* nty x w: background interpolated along x */
 	uint8_t *mask;        /* w + 16 */
 	uint16_t *zero_row;   /* w: the ambient when there is none */

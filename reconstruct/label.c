@@ -30,7 +30,7 @@
 #include <string.h>
 
 #define N_SAMPLES 32      /* samples of a camera ray over the depth range */
-#define GRID_TOL 0.35     /* grid units from the projected camera ray */
+#define GRID_TOL 0.2      /* grid units from the projected camera ray */
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
 
@@ -171,99 +171,113 @@ static void cand_add(rec_session *s, size_t i, int32_t label, double depth,
 	c[k].miss = (float)miss;
 }
 
-/* Step 1: the camera ray of every dot and its candidate labels. */
-static void candidates(rec_session *s)
+#define CAND_LAZY 0xff /* n_cand: candidates not computed yet */
+
+/* The camera ray of every dot; candidates are computed when first needed. */
+static void camera_rays(rec_session *s)
 {
 	const calib_station *st = s->st;
-	const calib_projector *p = &st->projector;
 	size_t i;
 
 	for (i = 0; i < s->n_dots; i++) {
 		double uv[2] = { s->dots[i].u, s->dots[i].v }, o[3], d[3];
-		double c0[3], c1[3], dc[3], pc = 0, pr = 0;
-		int k, have = 0;
 
 		calib_camera_undistort(&st->camera, uv, 1, uv);
 		calib_camera_ray(st, uv[0], uv[1], o, d);
 		memcpy(s->cray + 6 * i, o, sizeof(o));
 		memcpy(s->cray + 6 * i + 3, d, sizeof(d));
-		s->n_cand[i] = 0;
-		{
-			double o1[3] = { o[0] + d[0], o[1] + d[1], o[2] + d[2] };
-
-			calib_station_to_camera(st, o, c0);
-			calib_station_to_camera(st, o1, c1);
-		}
-		for (k = 0; k < 3; k++)
-			dc[k] = c1[k] - c0[k];
-		if (dc[2] <= 1e-9)
-			continue;
-		for (k = 0; k < N_SAMPLES; k++) {
-			double z = s->o.depth_min + (s->o.depth_max - s->o.depth_min) *
-							    k / (N_SAMPLES - 1);
-			double sc = (z - c0[2]) / dc[2], xc[3], gc, gr;
-			int r0, r1, q0, q1, r, q;
-
-			xc[0] = c0[0] + sc * dc[0];
-			xc[1] = c0[1] + sc * dc[1];
-			xc[2] = z;
-			if (proj_grid(p, xc, &gc, &gr)) {
-				have = 0;
-				continue;
-			}
-			if (!have) {
-				pc = gc;
-				pr = gr;
-				have = 1;
-				if (k < N_SAMPLES - 1)
-					continue;
-			}
-			/* grid nodes near the segment (pc, pr) - (gc, gr) */
-			r0 = (int)floor(fmin(pr, gr) - GRID_TOL);
-			r1 = (int)ceil(fmax(pr, gr) + GRID_TOL);
-			q0 = (int)floor(fmin(pc, gc) - GRID_TOL);
-			q1 = (int)ceil(fmax(pc, gc) + GRID_TOL);
-			if (r0 < 0)
-				r0 = 0;
-			if (q0 < 0)
-				q0 = 0;
-			if (r1 >= s->rows)
-				r1 = s->rows - 1;
-			if (q1 >= s->cols)
-				q1 = s->cols - 1;
-			for (r = r0; r <= r1; r++)
-				for (q = q0; q <= q1; q++) {
-					double ex = gc - pc, ey = gr - pr;
-					double L2 = ex * ex + ey * ey, t, dx, dy;
-					size_t l = (size_t)r * s->cols + q;
-					double depth, miss;
-
-					t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
-					t = t < 0 ? 0 : t > 1 ? 1 : t;
-					dx = pc + t * ex - q;
-					dy = pr + t * ey - r;
-					if (dx * dx + dy * dy > GRID_TOL * GRID_TOL ||
-					    !s->pray_ok[l])
-						continue;
-					miss = tri(s, i, l, &depth, NULL);
-					if (miss < 0 || miss > s->o.max_miss_mm ||
-					    depth < s->o.depth_min ||
-					    depth > s->o.depth_max)
-						continue;
-					cand_add(s, i, (int32_t)l, depth, miss);
-				}
-			pc = gc;
-			pr = gr;
-		}
+		s->n_cand[i] = CAND_LAZY;
 	}
 }
 
-static const struct rec_cand *cand_find(const rec_session *s, size_t i,
+/* Step 1 for dot i: its candidate labels over the working range. */
+static void dot_cands(rec_session *s, size_t i)
+{
+	const calib_station *st = s->st;
+	const calib_projector *p = &st->projector;
+	const double *o = s->cray + 6 * i, *d = s->cray + 6 * i + 3;
+	double c0[3], c1[3], dc[3], pc = 0, pr = 0;
+	int k, have = 0;
+
+	if (s->n_cand[i] != CAND_LAZY)
+		return;
+	s->n_cand[i] = 0;
+	{
+		double o1[3] = { o[0] + d[0], o[1] + d[1], o[2] + d[2] };
+
+		calib_station_to_camera(st, o, c0);
+		calib_station_to_camera(st, o1, c1);
+	}
+	for (k = 0; k < 3; k++)
+		dc[k] = c1[k] - c0[k];
+	if (dc[2] <= 1e-9)
+		return;
+	for (k = 0; k < N_SAMPLES; k++) {
+		double z = s->o.depth_min + (s->o.depth_max - s->o.depth_min) *
+						    k / (N_SAMPLES - 1);
+		double sc = (z - c0[2]) / dc[2], xc[3], gc, gr;
+		int r0, r1, q0, q1, r, q;
+
+		xc[0] = c0[0] + sc * dc[0];
+		xc[1] = c0[1] + sc * dc[1];
+		xc[2] = z;
+		if (proj_grid(p, xc, &gc, &gr)) {
+			have = 0;
+			continue;
+		}
+		if (!have) {
+			pc = gc;
+			pr = gr;
+			have = 1;
+			if (k < N_SAMPLES - 1)
+				continue;
+		}
+		/* grid nodes near the segment (pc, pr) - (gc, gr) */
+		r0 = (int)floor(fmin(pr, gr) - GRID_TOL);
+		r1 = (int)ceil(fmax(pr, gr) + GRID_TOL);
+		q0 = (int)floor(fmin(pc, gc) - GRID_TOL);
+		q1 = (int)ceil(fmax(pc, gc) + GRID_TOL);
+		if (r0 < 0)
+			r0 = 0;
+		if (q0 < 0)
+			q0 = 0;
+		if (r1 >= s->rows)
+			r1 = s->rows - 1;
+		if (q1 >= s->cols)
+			q1 = s->cols - 1;
+		for (r = r0; r <= r1; r++)
+			for (q = q0; q <= q1; q++) {
+				double ex = gc - pc, ey = gr - pr;
+				double L2 = ex * ex + ey * ey, t, dx, dy;
+				size_t l = (size_t)r * s->cols + q;
+				double depth, miss;
+
+				t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
+				t = t < 0 ? 0 : t > 1 ? 1 : t;
+				dx = pc + t * ex - q;
+				dy = pr + t * ey - r;
+				if (dx * dx + dy * dy > GRID_TOL * GRID_TOL ||
+				    !s->pray_ok[l])
+					continue;
+				miss = tri(s, i, l, &depth, NULL);
+				if (miss < 0 || miss > s->o.max_miss_mm ||
+				    depth < s->o.depth_min ||
+				    depth > s->o.depth_max)
+					continue;
+				cand_add(s, i, (int32_t)l, depth, miss);
+			}
+		pc = gc;
+		pr = gr;
+	}
+}
+
+static const struct rec_cand *cand_find(rec_session *s, size_t i,
 					int32_t label)
 {
 	const struct rec_cand *c = s->cand + i * REC_MAX_CAND;
 	int k;
 
+	dot_cands(s, i);
 	for (k = 0; k < s->n_cand[i]; k++)
 		if (c[k].label == label)
 			return &c[k];
@@ -290,7 +304,7 @@ static int support(const rec_session *s, int r, int c, double z)
 }
 
 /* Dots within rad of (u, v) that carry `label` at a depth within step of z. */
-static int fits_at(const rec_session *s, double u, double v, double rad,
+static int fits_at(rec_session *s, double u, double v, double rad,
 		   int32_t label, double z, int32_t skip, int32_t *which)
 {
 	int gx0 = (int)floor((u - rad) / s->gcell), gx1 = (int)floor((u + rad) / s->gcell);
@@ -312,8 +326,9 @@ static int fits_at(const rec_session *s, double u, double v, double rad,
 				const struct rec_cand *cd;
 				double dz;
 
-				if (j == skip ||
-				    hypot(s->dots[j].u - u, s->dots[j].v - v) > rad)
+				double du = s->dots[j].u - u, dv = s->dots[j].v - v;
+
+				if (j == skip || du * du + dv * dv > rad * rad)
 					continue;
 				cd = cand_find(s, (size_t)j, label);
 				if (!cd)
@@ -337,7 +352,7 @@ static int fits_at(const rec_session *s, double u, double v, double rad,
  * (predicted at depth z), as a dot carrying that label near that depth.
  * Needs no labels, so it judges a dot's alternatives fairly.
  */
-static int lattice_support(const rec_session *s, int32_t j, int32_t l,
+static int lattice_support(rec_session *s, int32_t j, int32_t l,
 			   double z)
 {
 	int r = l / s->cols, c = l % s->cols, k, n = 0;
@@ -366,12 +381,14 @@ static int lattice_support(const rec_session *s, int32_t j, int32_t l,
  * Does dot j as label l beat every other candidate of j on lattice
  * support? 1 yes, 0 no (ambiguous).
  */
-static int best_hypothesis(const rec_session *s, int32_t j, int32_t l)
+static int best_hypothesis(rec_session *s, int32_t j, int32_t l)
 {
 	const struct rec_cand *c = s->cand + (size_t)j * REC_MAX_CAND;
 	const struct rec_cand *me = cand_find(s, (size_t)j, l);
 	int k, mine;
 
+	if (!me)
+		return 0;
 	if (s->n_cand[j] <= 1)
 		return 1;
 	mine = lattice_support(s, j, l, me->depth);
@@ -462,7 +479,8 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 				const struct rec_cand *cd;
 				double dz;
 
-				if (hypot(d->u - uv[0], d->v - uv[1]) > rad ||
+				if ((d->u - uv[0]) * (d->u - uv[0]) +
+					    (d->v - uv[1]) * (d->v - uv[1]) > rad * rad ||
 				    d->row >= 0)
 					continue;
 				if (s->dots[j].status == REC_DOT_DETACHED)
@@ -635,7 +653,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 		if (s->dots[i].marker)
 			m = i;
 	}
-	candidates(s);
+	camera_rays(s);
 
 	/* the seed: the marker */
 	lm = (size_t)p->marker_row * s->cols + p->marker_col;
