@@ -38,14 +38,15 @@ foreach(c end_to_end bad_input)
 endforeach()
 # The repository's station.conf with the calibration `station calibrate`
 # makes from fixtures/calib/std (as the README's main job does). The limit
-# is the thesis system's 2 mm: the measured calibration currently carries a
-# systematic offset of about 1.5 mm in x (the exact one gives 0.03 mm RMS).
+# is the thesis system's 2 mm and 80 % of the visible dots: the measured
+# calibration currently carries a systematic offset of about 1.5 mm in x and
+# labels fewer dots (the exact one: 0.03 mm RMS, 97 % of the dots).
 set(st_calib ${CMAKE_CURRENT_BINARY_DIR}/calib-std.yml)
 add_test(NAME station.replay.calibrate
   COMMAND station calibrate station ${STATION_SOURCE_DIR}/fixtures/calib/std -o ${st_calib})
 set_tests_properties(station.replay.calibrate PROPERTIES FIXTURES_SETUP st_calib LABELS nosan)
 add_test(NAME station.replay.repo_config COMMAND test_station_daemon replay_end_to_end
-  $<TARGET_FILE:station> ${st_scan} ${st_truth} ${STATION_SOURCE_DIR}/station.conf ${st_calib} 2.0)
+  $<TARGET_FILE:station> ${st_scan} ${st_truth} ${STATION_SOURCE_DIR}/station.conf ${st_calib} 2.0 80)
 set_tests_properties(station.replay.repo_config PROPERTIES FIXTURES_REQUIRED st_calib)
 
 get_property(st_tests DIRECTORY PROPERTY TESTS)

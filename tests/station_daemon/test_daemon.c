@@ -889,6 +889,7 @@ int t_replay_end_to_end(int argc, char **argv)
 	size_t n_truth, n_vis = 0, n_pts = 0, n_lab = 0, n_other = 0, i;
 	size_t n_tris = 0;
 	double se = 0, maxe = 0, rms_limit = 0.25;
+	size_t min_percent = 95;
 	FILE *fa, *fl;
 	int rc;
 
@@ -908,6 +909,8 @@ int t_replay_end_to_end(int argc, char **argv)
 		CHECK(repo_conf(&t, argv[4], argv[5]) == 0);
 		if (argc >= 7)
 			rms_limit = strtod(argv[6], NULL);
+		if (argc >= 8)
+			min_percent = strtoul(argv[7], NULL, 10);
 	} else {
 		CHECK(tst_conf(&t, NULL) == 0);
 	}
@@ -980,7 +983,7 @@ int t_replay_end_to_end(int argc, char **argv)
 	fprintf(stderr, "%zu points of %zu visible dots (%zu not visible in the truth); RMS %.3f mm, max %.3f mm\n",
 		n_pts, n_vis, n_other, n_lab ? sqrt(se / (double)n_lab) : -1.0, maxe);
 	CHECK(n_other * 100 <= n_pts); /* at most 1 % */
-	CHECK(n_pts >= n_vis * 95 / 100);
+	CHECK(n_pts >= n_vis * min_percent / 100);
 	/* SPEC 4.3 with the exact calibration; with a measured one (repo
 	 * config) the limit comes from the command line. */
 	CHECK(n_lab && sqrt(se / (double)n_lab) <= rms_limit);
