@@ -83,22 +83,43 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
 	}
 }
 
-/* Threshold mask of row y: dots - ambient above the integer threshold T. */
+/*
+ * Threshold mask of row y: dots - ambient above the integer threshold
+ * (T16 for 8-bit frames, T32 for 16-bit ones). The hot loop of detection:
+ * 8-bit rows go 16 pixels at a time with the compiler's vector extension
+ * (GCC and Clang), in 16-bit lanes.
+ */
+typedef int16_t rec_v16h __attribute__((vector_size(32)));
+typedef int8_t rec_v16c __attribute__((vector_size(16)));
+typedef uint8_t rec_v16b __attribute__((vector_size(16)));
+
 static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
-		     const int32_t *T, uint8_t *m)
+		     const int16_t *T16, const int32_t *T32, uint8_t *m)
 {
-	int x;
+	int x = 0;
 
 	if (d->depth == 8) {
 		const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
 		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)y * a->stride : NULL;
+		const rec_v16c one = { 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1 };
 
-		if (pa)
-			for (x = 0; x < w; x++)
-				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T[x];
-		else
-			for (x = 0; x < w; x++)
-				m[x] = (int32_t)pd[x] > T[x];
+		for (; x + 16 <= w; x += 16) {
+			rec_v16b bd, ba = { 0 };
+			rec_v16h vd, t, gt;
+			rec_v16c out;
+
+			memcpy(&bd, pd + x, 16);
+			if (pa)
+				memcpy(&ba, pa + x, 16);
+			memcpy(&t, T16 + x, 32);
+			vd = __builtin_convertvector(bd, rec_v16h) -
+			     __builtin_convertvector(ba, rec_v16h);
+			gt = vd > t;
+			out = __builtin_convertvector(gt, rec_v16c) & one;
+			memcpy(m + x, &out, 16);
+		}
+		for (; x < w; x++)
+			m[x] = (int32_t)pd[x] - (pa ? (int32_t)pa[x] : 0) > T16[x];
 	} else {
 		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
 							(size_t)y * d->stride);
@@ -106,11 +127,11 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 							    (size_t)y * a->stride) : NULL;
 
 		if (pa)
-			for (x = 0; x < w; x++)
-				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T[x];
+			for (; x < w; x++)
+				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T32[x];
 		else
-			for (x = 0; x < w; x++)
-				m[x] = (int32_t)pd[x] > T[x];
+			for (; x < w; x++)
+				m[x] = (int32_t)pd[x] > T32[x];
 	}
 }
 
@@ -248,10 +269,15 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 			ylerp(s, y < s->h - 4 ? y + 4 : y, &ta, &tb, &f);
 			A = s->thr_rows + (size_t)ta * w;
 			B = s->thr_rows + (size_t)tb * w;
-			for (x = 0; x < w; x++)
-				s->thr_int[x] = (int32_t)floorf((1 - f) * A[x] + f * B[x]);
+			for (x = 0; x < w; x++) {
+				float t = floorf((1 - f) * A[x] + f * B[x]);
+
+				s->thr_int[x] = (int32_t)t;
+				s->thr_i16[x] = (int16_t)(t > 32000 ? 32000 :
+							  t < -32000 ? -32000 : t);
+			}
 		}
-		row_mask(d, a, y, w, s->thr_int, s->mask);
+		row_mask(d, a, y, w, s->thr_i16, s->thr_int, s->mask);
 		memset(s->mask + w, 0, 16);
 		x = 0;
 		while (x < w) {

@@ -46,6 +46,7 @@ struct rec_session {
 	float *samp;          /* samples of one tile */
 	float *thr_rows;      /* nty x w: threshold interpolated along x */
 	int32_t *thr_int;     /* w: integer threshold of the current rows */
+	int16_t *thr_i16;     /* w: the same for 8-bit frames */
 	float *bg_rows;       /* nty x w: background interpolated along x */
 	uint8_t *mask;        /* w + 16 */
 	uint16_t *zero_row;   /* w: the ambient when there is none */

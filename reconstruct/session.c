@@ -149,6 +149,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->samp, (size_t)s->tile * s->tile + (size_t)s->ntx * s->nty);
 	ALLOC(s->thr_rows, (size_t)s->nty * width);
 	ALLOC(s->thr_int, (size_t)width);
+	ALLOC(s->thr_i16, (size_t)width);
 	ALLOC(s->bg_rows, (size_t)s->nty * width);
 	ALLOC(s->mask, (size_t)width + 16);
 	ALLOC(s->zero_row, (size_t)width);
@@ -207,6 +208,7 @@ void rec_session_free(rec_session *s)
 	free(s->samp);
 	free(s->thr_rows);
 	free(s->thr_int);
+	free(s->thr_i16);
 	free(s->bg_rows);
 	free(s->mask);
 	free(s->zero_row);

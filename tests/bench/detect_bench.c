@@ -67,7 +67,19 @@ static void accuracy(const truth_dot *t, size_t n_t, const double *uv, size_t n,
 				bj = (long)j;
 			}
 		}
-		if (bj < 0 || taken[bj]) {
+		if (bj < 0) {
+			/* a real dot the truth calls hidden (merged), found where it is? */
+			for (j = 0; j < n_t; j++) {
+				double du = t[j].u - uv[2 * i], dv = t[j].v - uv[2 * i + 1];
+
+				if (!t[j].visible && du * du + dv * dv < 0.09)
+					break;
+			}
+			if (j == n_t)
+				(*falsed)++;
+			continue;
+		}
+		if (taken[bj]) {
 			(*falsed)++;
 			continue;
 		}
