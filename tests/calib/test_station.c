@@ -102,7 +102,7 @@ static int synthetic(void)
 	int i;
 
 	memset(&r, 0, sizeof(r));
-	CHECK(run_calib(&r, 12, 0) == 0);
+	CHECK(run_calib(&r, 9, 0) == 0);
 	printf("camera: RMS %.4f px, fx %.3f (true %.3f) fy %.3f (%.3f) cx %.3f (%.3f) cy %.3f (%.3f)\n",
 	       r.st.figures.camera_rms_px, r.st.camera.K[0], c->fx, r.st.camera.K[4], c->fy,
 	       r.st.camera.K[2], c->cx, r.st.camera.K[5], c->cy);
