@@ -11,3 +11,8 @@ foreach(case rect notch notch_narrow notch_thesis_only waist arms back
 endforeach()
 add_test(NAME surface.boundary.fixture_back
   COMMAND test_surface_boundary fixture_back ${STATION_SOURCE_DIR}/fixtures/points/back_2000/A)
+
+# Not a test: `bench_surface_boundary fixtures/points/back_2000/A` prints the
+# time of each boundary method.
+add_executable(bench_surface_boundary bench_boundary.c lattice.c)
+target_link_libraries(bench_surface_boundary PRIVATE surface m)
