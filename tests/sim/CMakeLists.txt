@@ -2,7 +2,7 @@
 add_executable(test_sim test_sim.c)
 target_link_libraries(test_sim PRIVATE stsim)
 foreach(case projector_roundtrip camera_roundtrip rng truth_fixture
-             truth_malformed meta_malformed)
+             truth_malformed meta_malformed fixture_images)
   add_test(NAME sim.model.${case} COMMAND test_sim ${case} ${STATION_SOURCE_DIR})
 endforeach()
 foreach(case centroid_scan centroid_calib occluded_absent count_matches

@@ -654,6 +654,64 @@ static int t_chessboard_order(void)
 	return 0;
 }
 
+/* Every committed scan: PNG size/depth as meta.json says, samples in range. */
+static int t_fixture_images(void)
+{
+	static const char *const scans[] = {
+		"adolescent-normal", "adolescent-mild", "adolescent-moderate",
+		"adolescent-severe", "child-mild", "adolescent-dim",
+		"adolescent-occluded", "adolescent-shifted",
+	};
+	size_t s;
+
+	for (s = 0; s < sizeof(scans) / sizeof(scans[0]); s++) {
+		char path[4096], err[256];
+		struct sim_meta m;
+		int f;
+
+		snprintf(path, sizeof(path), "%s/fixtures/scans/%s/meta.json", src_dir,
+			 scans[s]);
+		CHECK(sim_meta_read(path, &m, err, sizeof(err)) == 0, "%s", err);
+		CHECK(strcmp(m.calib_set, "std") == 0, "%s: calib_set %s", scans[s],
+		      m.calib_set);
+		for (f = 0; f < 2; f++) {
+			cvw_image img;
+			unsigned maxv = 0;
+			double mean = 0;
+			int x, y;
+
+			snprintf(path, sizeof(path), "%s/fixtures/scans/%s/%s", src_dir,
+				 scans[s], f ? "dots.png" : "ambient.png");
+			CHECK(cvw_image_read(path, &img, err, sizeof(err)) == 0, "%s", err);
+			CHECK(img.width == m.width && img.height == m.height &&
+				      img.depth == (m.bit_depth > 8 ? 16 : 8),
+			      "%s: %dx%d depth %d vs meta %dx%d bits %d", path, img.width,
+			      img.height, img.depth, m.width, m.height, m.bit_depth);
+			for (y = 0; y < img.height; y++)
+				for (x = 0; x < img.width; x++) {
+					const unsigned char *row =
+						(const unsigned char *)img.data + (size_t)y * img.stride;
+					unsigned v = img.depth == 8 ? row[x] :
+								      ((const uint16_t *)row)[x];
+
+					maxv = v > maxv ? v : maxv;
+					mean += v;
+				}
+			mean /= (double)img.width * img.height;
+			cvw_image_release(&img);
+			CHECK(maxv < (1u << m.bit_depth), "%s: sample %u above %d bits", path,
+			      maxv, m.bit_depth);
+			/* a mostly dark frame, yet not black */
+			CHECK(mean > 0.02 * ((1 << m.bit_depth) - 1) &&
+				      mean < 0.5 * ((1 << m.bit_depth) - 1),
+			      "%s: mean %g", path, mean);
+			printf("%s: %dx%d, %d-bit data, max %u, mean %.1f\n", path, m.width,
+			       m.height, m.bit_depth, maxv, mean);
+		}
+	}
+	return 0;
+}
+
 static const struct {
 	const char *name;
 	int (*fn)(void);
@@ -669,6 +727,7 @@ static const struct {
 	{ "truth_malformed", t_truth_malformed },
 	{ "meta_malformed", t_meta_malformed },
 	{ "chessboard_order", t_chessboard_order },
+	{ "fixture_images", t_fixture_images },
 };
 
 int main(int argc, char **argv)
