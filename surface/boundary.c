@@ -1248,11 +1248,15 @@ static int finish(bnd_ctx *c)
 	int rep;
 
 	for (round = 0; round < 6; round++) {
+		size_t loose;
 		long got;
 
 		if (!repair(c))
 			return 0;
-		if (count_loose(c) == 0)
+		loose = count_loose(c);
+		if (loose == SIZE_MAX)
+			return -ENOMEM;
+		if (loose == 0)
 			break;
 		got = enclose(c);
 		if (got < 0)
