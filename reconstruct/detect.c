@@ -472,7 +472,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		for (y = cy - Rr; y <= cy + Rr; y++) {
 			if (y < 0 || y >= s->h)
 				continue;
-			for (x = cx - Rr; x <= cx + Rr; x++) {
+			for (x = cx - Rr + ((y & 1) ^ (cx & 1)); x <= cx + Rr; x += 2) {
 				double r2 = (double)(x - cx) * (x - cx) +
 					    (double)(y - cy) * (y - cy);
 

@@ -29,7 +29,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define N_SAMPLES 32      /* samples of a camera ray over the depth range */
+#define N_SAMPLES 16      /* samples of a camera ray over the depth range */
 #define GRID_TOL 0.2      /* grid units from the projected camera ray */
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
@@ -690,6 +690,9 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 	/* every labelled dot again, now that the lattice is complete */
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->dots[i].row < 0 || i == m)
+			continue;
+		/* four consistent labelled neighbours: confirmed */
+		if (support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) == 4)
 			continue;
 		if (!best_hypothesis(s, (int32_t)i,
 				     s->dots[i].row * s->cols + s->dots[i].col))
