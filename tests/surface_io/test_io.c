@@ -6,6 +6,7 @@
  */
 #include "surface/surface.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -439,6 +440,42 @@ static void case_quality(const char *which)
 	CHECK(surf_quality_compute(p, 3, t, 0, &q) == SURF_E_EMPTY, "empty");
 }
 
+/* Every writer reports a full disk (/dev/full, unbuffered) as -EIO. */
+static void case_eio(void)
+{
+	surf_point p[12];
+	surf_tri t[12];
+	uint32_t idx[3] = { 0, 1, 2 };
+	int32_t lab[2] = { 0, 0 };
+	size_t nt;
+	int k;
+
+	mesh(p, t, &nt);
+	for (k = 0; k < 8; k++) {
+		FILE *f = fopen("/dev/full", "w");
+		int rc;
+
+		if (!f) {
+			printf("no /dev/full: skipped\n");
+			exit(77);
+		}
+		setvbuf(f, NULL, _IONBF, 0);
+		switch (k) {
+		case 0: rc = surf_export_ply(f, p, 12, t, nt, 1); break;
+		case 1: rc = surf_export_ply(f, p, 12, t, nt, 0); break;
+		case 2: rc = surf_export_obj(f, p, 12, t, nt); break;
+		case 3: rc = surf_export_stl(f, p, 12, t, nt); break;
+		case 4: rc = surf_points_write(f, p, 12); break;
+		case 5: rc = surf_indices_write(f, idx, 3); break;
+		case 6: rc = surf_tris_write(f, t, nt); break;
+		default: rc = surf_labels_write(f, lab, 1); break;
+		}
+		CHECK(rc == -EIO, "writer %d on a full disk: %d (%s)", k, rc,
+		      surf_strerror(rc));
+		fclose(f);
+	}
+}
+
 int main(int argc, char **argv)
 {
 	const char *c = argc > 1 ? argv[1] : "";
@@ -453,6 +490,8 @@ int main(int argc, char **argv)
 		case_bad("labels");
 	else if (!strcmp(c, "roundtrip"))
 		case_roundtrip();
+	else if (!strcmp(c, "eio"))
+		case_eio();
 	else if (!strcmp(c, "ply_binary") || !strcmp(c, "ply_ascii") ||
 		 !strcmp(c, "obj") || !strcmp(c, "stl"))
 		case_export(c);
