@@ -144,6 +144,15 @@ int calib_station_load(const char *path, calib_station *out, char *err,
 int calib_station_save(const calib_station *st, const char *path, char *err,
 		       size_t err_len);
 
+/*
+ * Re-orients the station frame by a reference pose (a board at a known
+ * place, X_c = R X_board + t): the station frame becomes the board frame
+ * with y and z negated (x along the board's rows, y up the board, z toward
+ * the camera, origin at the board's first inner corner).
+ */
+void calib_station_set_reference(calib_station *st, const double R[9],
+				 const double t[3]);
+
 /* Checks that an image of width x height is what the camera model expects. */
 int calib_camera_check_size(const calib_camera *cam, int width, int height,
 			    char *err, size_t err_len);
@@ -338,6 +347,8 @@ typedef struct calib_pose_report {
 	double tilt_deg;       /* board normal vs optical axis */
 	size_t n_blobs, n_on_plain, n_labelled;
 	double proj_rms;       /* projector reprojection RMS of its dots (grid units) */
+	int board_found;       /* board_R, board_t are valid */
+	double board_R[9], board_t[3]; /* refined board pose: X_c = R X_board + t */
 } calib_pose_report;
 
 typedef struct calib_station_report {

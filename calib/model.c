@@ -387,6 +387,23 @@ void calib_station_free(calib_station *st)
 	memset(st, 0, sizeof(*st));
 }
 
+void calib_station_set_reference(calib_station *st, const double R[9],
+				 const double t[3])
+{
+	double Rt[9], tr[3];
+	int i;
+
+	/* X_s = S R^T (X_c - t), S = diag(1, -1, -1) */
+	m3_transpose(R, Rt);
+	for (i = 0; i < 9; i++)
+		st->station_R[i] = (i < 3 ? 1 : -1) * Rt[i];
+	m3_mul_v(st->station_R, t, tr);
+	st->station_t[0] = -tr[0];
+	st->station_t[1] = -tr[1];
+	st->station_t[2] = -tr[2];
+	st->has_reference_pose = 1;
+}
+
 int calib_station_copy(const calib_station *st, calib_station *out)
 {
 	*out = *st;

@@ -1132,9 +1132,15 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	st.figures.n_poses = (int)n_used;
 	st.figures.projector_rms = fit.rms;
 	st.figures.projector_rms_px = fit.rms * rep->dot_pitch_px;
-	for (i = 0; i < n_poses; i++)
+	for (i = 0; i < n_poses; i++) {
 		if (use[i])
 			rep->pose[i].proj_rms = projector_rms(pw, n_poses, use, (long)i, &fit);
+		if (pw[i].board) {
+			rep->pose[i].board_found = 1;
+			memcpy(rep->pose[i].board_R, pw[i].R, sizeof(pw[i].R));
+			memcpy(rep->pose[i].board_t, pw[i].t, sizeof(pw[i].t));
+		}
+	}
 	progress(prog, ctx, "camera: RMS %.4f px, fx %.2f fy %.2f cx %.2f cy %.2f (refined)",
 		 st.figures.camera_rms_px, st.camera.K[0], st.camera.K[4], st.camera.K[2],
 		 st.camera.K[5]);

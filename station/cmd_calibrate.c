@@ -35,7 +35,7 @@ static void calibrate_usage(FILE *out)
 	fprintf(out,
 		"Usage: station calibrate camera --board COLSxROWS --square MM [--fix-aspect]\n"
 		"                                [--zero-tangent] [--fix-k3] IMAGE... -o camera.yml\n"
-		"       station calibrate station DIR [--fix-aspect] [--holdout N] -o calib.yml\n\n"
+		"       station calibrate station DIR [--fix-aspect] [--reference-pose N] -o calib.yml\n\n"
 		"camera: camera intrinsics from chessboard images (COLSxROWS inner corners,\n"
 		"  squares MM apart): pinhole + radial/tangential distortion, RMS reprojection\n"
 		"  error overall and per view, outlier views flagged; written as OpenCV\n"
@@ -44,7 +44,9 @@ static void calibrate_usage(FILE *out)
 		"  DIR/capture.json (format in docs/calibration.md): camera intrinsics, the\n"
 		"  projector as an inverse camera, the per-dot ray table, the station frame,\n"
 		"  and a report (camera and projector RMS, 3-D error on a held-out pose,\n"
-		"  warnings for too few or too similar poses).\n"
+		"  warnings for too few or too similar poses). --reference-pose N makes the\n"
+		"  board of pose N (from 1) the station frame (x along its rows, y up it, z\n"
+		"  toward the camera); by default it is the camera frame with y, z negated.\n"
 		"Progress goes to stderr, the report to stdout. Exit codes: 0 ok, 1 the\n"
 		"calibration failed, 2 bad command line, 3 bad input, 4 output not written.\n");
 }
@@ -409,7 +411,7 @@ static int cmd_station(int argc, char **argv)
 	cJSON *root = NULL;
 	char err[PATH_MAX + 1024], path[PATH_MAX], *json = NULL, *text = NULL;
 	size_t n = 0, i, len;
-	int flags = 0, rc, ret = ST_EXIT_FAIL;
+	int flags = 0, rc, ret = ST_EXIT_FAIL, ref_pose = 0;
 
 	memset(&st, 0, sizeof(st));
 	memset(&rep, 0, sizeof(rep));
@@ -421,6 +423,14 @@ static int cmd_station(int argc, char **argv)
 			out_path = argv[++i];
 		} else if (!strcmp(argv[i], "--fix-aspect")) {
 			flags |= CALIB_FIX_ASPECT;
+		} else if (!strcmp(argv[i], "--reference-pose") && i + 1 < (size_t)argc) {
+			char *end;
+			long v = strtol(argv[++i], &end, 10);
+			if (*end || v < 1 || v > 10000) {
+				fprintf(stderr, "station calibrate station: --reference-pose %s: expected a pose number from 1\n", argv[i]);
+				return ST_EXIT_USAGE;
+			}
+			ref_pose = (int)v;
 		} else if (argv[i][0] == '-') {
 			fprintf(stderr, "station calibrate station: unknown or incomplete option '%s'\n", argv[i]);
 			return ST_EXIT_USAGE;
@@ -484,6 +494,18 @@ static int cmd_station(int argc, char **argv)
 		fprintf(stderr, "station calibrate station: %s\n", err);
 		ret = rc == CALIB_E_DATA ? ST_EXIT_INPUT : ST_EXIT_FAIL;
 		goto out;
+	}
+	if (ref_pose) {
+		if ((size_t)ref_pose > n || !rep.pose[ref_pose - 1].board_found) {
+			fprintf(stderr, "station calibrate station: --reference-pose %d: %s\n", ref_pose,
+				(size_t)ref_pose > n ? "no such pose" : "its board was not found");
+			ret = ST_EXIT_INPUT;
+			goto out;
+		}
+		calib_station_set_reference(&st, rep.pose[ref_pose - 1].board_R,
+					    rep.pose[ref_pose - 1].board_t);
+		fprintf(stderr, "station calibrate station: station frame: the board of %s\n",
+			obs[ref_pose - 1].name);
 	}
 	printf("station calibration from %s: %d poses used\n", dir, st.figures.n_poses);
 	printf("camera    %dx%d  fx %.3f fy %.3f cx %.3f cy %.3f  k1 %.5f k2 %.5f p1 %.6f p2 %.6f k3 %.5f\n",

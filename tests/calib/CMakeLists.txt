@@ -2,7 +2,7 @@
 add_executable(test_calib_model test_model.c)
 target_link_libraries(test_calib_model PRIVATE calib m)
 foreach(case undistort_inverse ray_project dot_predict file_roundtrip
-             file_missing_key file_garbage)
+             file_missing_key file_garbage reference_pose)
   add_test(NAME calib.model.${case} COMMAND test_calib_model ${case})
 endforeach()
 add_test(NAME calib.file.opencv_reference

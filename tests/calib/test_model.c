@@ -312,6 +312,51 @@ static int save_load(const char *dir)
 	return 0;
 }
 
+/* A reference pose: board points land at (x, -y, 0) in the station frame. */
+static int reference_pose(void)
+{
+	calib_station st, back;
+	double r[3] = { 0.3, -0.2, 0.1 }, t[3] = { -120, 40, 1400 }, R[9], xc[3], xs[3];
+	double a = 0.3, ca = cos(a), sa = sin(a);
+	char *text, err[256];
+	size_t len;
+	int k;
+
+	(void)r;
+	make_station(&st, 0);
+	/* a rotation about x then y */
+	{
+		double Rx[9] = { 1, 0, 0, 0, ca, -sa, 0, sa, ca };
+		double Ry[9] = { ca, 0, sa, 0, 1, 0, -sa, 0, ca };
+		int i, j;
+		for (i = 0; i < 3; i++)
+			for (j = 0; j < 3; j++) {
+				R[3 * i + j] = 0;
+				for (k = 0; k < 3; k++)
+					R[3 * i + j] += Ry[3 * i + k] * Rx[3 * k + j];
+			}
+	}
+	calib_station_set_reference(&st, R, t);
+	CHECK(st.has_reference_pose);
+	{
+		double xb[3] = { 100, 50, 0 };
+		for (k = 0; k < 3; k++)
+			xc[k] = R[3 * k] * xb[0] + R[3 * k + 1] * xb[1] + R[3 * k + 2] * xb[2] + t[k];
+	}
+	calib_camera_to_station(&st, xc, xs);
+	CHECK(fabs(xs[0] - 100) < 1e-9 && fabs(xs[1] + 50) < 1e-9 && fabs(xs[2]) < 1e-9);
+	calib_station_to_camera(&st, xs, xs);
+	for (k = 0; k < 3; k++)
+		CHECK(fabs(xs[k] - xc[k]) < 1e-9);
+	CHECK(calib_station_format(&st, &text, &len, err, sizeof(err)) == 0);
+	CHECK(calib_station_parse(text, len, "mem", &back, err, sizeof(err)) == 0);
+	CHECK(back.has_reference_pose == 1 && fabs(back.station_t[2] - st.station_t[2]) < 1e-9);
+	free(text);
+	calib_station_free(&back);
+	calib_station_free(&st);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	const char *c = argc > 1 ? argv[1] : "";
@@ -329,6 +374,8 @@ int main(int argc, char **argv)
 		return file_missing_key();
 	if (!strcmp(c, "file_garbage"))
 		return file_garbage();
+	if (!strcmp(c, "reference_pose"))
+		return reference_pose();
 	if (!strcmp(c, "file_opencv"))
 		return file_opencv(arg);
 	if (!strcmp(c, "save_load"))
