@@ -73,9 +73,10 @@ int cvw_image_encode_png(const cvw_image *img, unsigned char **buf,
  * Finds the cols x rows inner corners of a chessboard (OpenCV's
  * findChessboardCorners with adaptive threshold, normalisation and the
  * fast check, as OpenCV's calibration sample does), refines them with
- * cornerSubPix (win x win half-size; win <= 0:
- * 11; the sample's stop rule: 30 iterations or a move below 0.1 px) and writes 2 * cols * rows doubles (u, v) in OpenCV's order into
- * corners. Returns 0, CVW_E_NOTFOUND, or another error.
+ * cornerSubPix (win x win half-size, 11 if win <= 0; the sample's stop
+ * rule: 30 iterations or a move below 0.1 px) and writes 2 * cols * rows
+ * doubles (u, v) in OpenCV's order into corners. Returns 0,
+ * CVW_E_NOTFOUND, or another error.
  */
 int cvw_chessboard_find(const cvw_image *img, int cols, int rows, int win,
 			double *corners, char *err, size_t err_len);
