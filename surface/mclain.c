@@ -81,6 +81,12 @@ struct surf_mclain {
 	int gx, gy;
 	double x0, y0, x1, y1, ix, iy;
 	double cw, ch; /* cell width and height (0 with ix, iy 0) */
+	/* Cells are stored by tiles of 8 x 8 (tile rows of tiles, row-major
+	 * inside a tile): neighbours in the plane stay near in memory, which
+	 * keeps a growing front within few pages. tshift 0: plain rows. */
+	int tshift, tx;
+	size_t n_cells;   /* including the tiles' padding */
+	size_t cells_cap; /* cstart and seg_start entries allocated */
 
 	/* the line list: a queue (append at the tail, pop at the head) and
 	 * the hash set of the open lines (O(1) search and delete) */
@@ -254,6 +260,14 @@ static inline int cell_y(const surf_mclain *m, double y)
  * Buckets the used points (m->used[0..n)) by counting sort; internal index
  * = position in bucket order.
  */
+static inline size_t cell_index(const surf_mclain *m, int ci, int cj)
+{
+	int t = m->tshift, mk = (1 << t) - 1;
+
+	return ((((size_t)(cj >> t) * m->tx + (size_t)(ci >> t)) << (2 * t)) |
+		((size_t)(cj & mk) << t) | (size_t)(ci & mk));
+}
+
 static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 {
 	double w, h, cells;
@@ -289,18 +303,31 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->iy = h > 0.0 && isfinite(h) ? m->gy / h : 0.0;
 	m->cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
 	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	/* tiles only when both sides have 8 cells: the padding then stays
+	 * below gx gy + 127 (and plain rows if it would not fit) */
+	m->tshift = m->gx >= 8 && m->gy >= 8 ? 3 : 0;
+	for (;;) {
+		m->tx = (m->gx + (1 << m->tshift) - 1) >> m->tshift;
+		m->n_cells =
+			((size_t)m->tx *
+			 (size_t)((m->gy + (1 << m->tshift) - 1) >> m->tshift))
+			<< (2 * m->tshift);
+		if (m->n_cells + 1 <= m->cells_cap || m->tshift == 0)
+			break;
+		m->tshift = 0;
+	}
 }
 
 /* Fills the grid (set up before) with the used points m->used[0..n). */
 static void grid_fill(surf_mclain *m, const surf_point *pts, size_t n)
 {
-	size_t n_cells = (size_t)m->gx * (size_t)m->gy;
+	size_t n_cells = m->n_cells;
 
 	memset(m->cstart, 0, (n_cells + 1) * sizeof(*m->cstart));
 	for (size_t k = 0; k < n; k++) {
 		const surf_point *p = &pts[m->used[k]];
-		uint32_t c = (uint32_t)cell_y(m, p->y) * (uint32_t)m->gx +
-			     (uint32_t)cell_x(m, p->x);
+		uint32_t c = (uint32_t)cell_index(m, cell_x(m, p->x),
+						  cell_y(m, p->y));
 
 		m->cellof[k] = c;
 		m->cstart[c + 1]++;
@@ -516,7 +543,7 @@ static size_t st_cells, st_pts, st_rings, st_edges, st_front;
 
 static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
-	size_t c = (size_t)cj * m->gx + ci;
+	size_t c = cell_index(m, ci, cj);
 	uint32_t end = m->cstart[c + 1];
 
 	if (m->cstart[c] == end)
@@ -785,7 +812,7 @@ static size_t seg_cells(const surf_mclain *m, const double *sg, uint32_t id,
 		j0 = cell_y(m, yl - 0.01 * ch);
 		j1 = cell_y(m, yh + 0.01 * ch);
 		for (int j = j0; j <= j1; j++) {
-			size_t c = (size_t)j * m->gx + i;
+			size_t c = cell_index(m, i, j);
 
 			if (fill)
 				m->seg_ids[m->seg_start[c]++] = id;
@@ -802,7 +829,7 @@ static size_t seg_cells(const surf_mclain *m, const double *sg, uint32_t id,
  * run may make; it is kept for the next run). */
 static int seg_grid_build(surf_mclain *m, size_t n_seg)
 {
-	size_t n_cells = (size_t)m->gx * m->gy, total = 0;
+	size_t n_cells = m->n_cells, total = 0;
 
 	memset(m->seg_start, 0, (n_cells + 1) * sizeof(*m->seg_start));
 	for (size_t k = 0; k < n_seg; k++)
@@ -840,7 +867,7 @@ static inline uint32_t next_stamp(surf_mclain *m, size_t n_seg)
  */
 static int poly_simple(surf_mclain *m, size_t n_seg)
 {
-	size_t n_cells = (size_t)m->gx * m->gy;
+	size_t n_cells = m->n_cells;
 
 	for (size_t c = 0; c < n_cells; c++) {
 		for (uint32_t x = m->seg_start[c]; x < m->seg_start[c + 1]; x++) {
@@ -895,7 +922,7 @@ static int poly_locate(surf_mclain *m, size_t n_seg, const double *p,
 	uint32_t st = next_stamp(m, n_seg);
 
 	for (int i = ci; i < m->gx; i++) {
-		size_t c = (size_t)cj * m->gx + i;
+		size_t c = cell_index(m, i, cj);
 
 		for (uint32_t x = m->seg_start[c]; x < m->seg_start[c + 1]; x++) {
 			uint32_t k = m->seg_ids[x];
@@ -936,7 +963,7 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 
 	for (int j = j0; j <= j1; j++) {
 		for (int i = i0; i <= i1; i++) {
-			size_t cell = (size_t)j * m->gx + i;
+			size_t cell = cell_index(m, i, j);
 
 			if (m->seg_start[cell] == m->seg_start[cell + 1])
 				continue;
@@ -1363,14 +1390,15 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->xy = malloc(2 * n * sizeof(*m->xy));
 	m->status = malloc(n * sizeof(*m->status));
 	m->ties = malloc(n * sizeof(*m->ties));
-	m->cstart = malloc((n + 2) * sizeof(*m->cstart));
+	m->cells_cap = 2 * n + 256;
+	m->cstart = malloc(m->cells_cap * sizeof(*m->cstart));
 	m->queue = malloc(m->q_cap * sizeof(*m->queue));
 	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
 	m->poly = malloc((n + 1) * sizeof(*m->poly));
 	m->poly2 = malloc((n + 1) * sizeof(*m->poly2));
 	m->inv = malloc(n * sizeof(*m->inv));
 	m->segxy = malloc(4 * (n + 1) * sizeof(*m->segxy));
-	m->seg_start = malloc((n + 2) * sizeof(*m->seg_start));
+	m->seg_start = malloc(m->cells_cap * sizeof(*m->seg_start));
 	m->seg_stamp = malloc((n + 1) * sizeof(*m->seg_stamp));
 	m->onseg = malloc(n * sizeof(*m->onseg));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
