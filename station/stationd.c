@@ -394,14 +394,14 @@ static void reload(struct daemon *d)
 	if (rc == 0)
 		rc = st_config_check_files(nc, report_log, NULL, &n_err);
 	if (rc < 0) {
-		st_err("reload: %s: %zu error(s); keeping the running configuration",
+		st_err("%s: %zu error(s); keeping the running configuration",
 		       d->cfg.source, n_err);
 		goto out;
 	}
 	devices_close(d);
 	rc = devices_open(d, nc, err, sizeof(err));
 	if (rc < 0) {
-		st_err("reload: %s; reopening with the previous configuration",
+		st_err("%s; reopening with the previous configuration",
 		       err);
 		rc = devices_open(d, &d->cfg, err, sizeof(err));
 		if (rc < 0) {

@@ -632,7 +632,10 @@ int t_daemon_sigterm_mid_capture(int argc, char **argv)
 		      "--patient", "P9", (char *)NULL);
 		_exit(127);
 	}
-	msleep(450); /* inside the pipeline: past the sequence */
+	/* The daemon says when the capture has started (STATUS=), then it
+	 * is inside the pipeline (each stage boundary waits 300 ms). */
+	CHECK(wait_notify(&t, "STATUS=Capturing (patient P9", 30000, NULL, 0) == 0);
+	msleep(100);
 	kill(t.pid, SIGTERM);
 	CHECK(waitpid(cli, &st, 0) == cli);
 	CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1); /* refused: cancelled */
