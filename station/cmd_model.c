@@ -45,7 +45,7 @@ int st_cmd_model(int argc, char **argv)
 	};
 	char bnd[PATH_MAX], fin[PATH_MAX], del[PATH_MAX], srf[PATH_MAX];
 	char ply[PATH_MAX], out[PATH_MAX + 64], srf_new[PATH_MAX + 64];
-	char suffix[32] = "";
+	char bout[PATH_MAX], suffix[32] = "";
 	const char *use_srf = srf;
 	const char *a, *use_bnd, *d_path = NULL;
 	enum st_boundary_method method = ST_BOUNDARY_AUTO;
@@ -108,8 +108,6 @@ int st_cmd_model(int argc, char **argv)
 	} else if (st_file_exists(bnd) && !force && !(newv && rows)) {
 		printf("boundary: skipped, %s exists\n", bnd);
 	} else {
-		static char bout[PATH_MAX];
-
 		rc = st_file_output(bnd, force, newv, bout, sizeof(bout));
 		if (rc)
 			return rc;
