@@ -91,6 +91,7 @@ struct rec_session {
 	uint32_t *queue;      /* dot_cap */
 	struct rec_cand *cand;  /* dot_cap x REC_MAX_CAND */
 	uint8_t *n_cand;      /* dot_cap */
+	double *miss_region;  /* blocks of 8 x 8 labels: regional miss level */
 
 	/* outputs */
 	double *points;

@@ -55,9 +55,11 @@ int rec_label_alloc(rec_session *s)
 	s->queue = calloc(cap, sizeof(*s->queue));
 	s->cand = calloc(cap * REC_MAX_CAND, sizeof(*s->cand));
 	s->n_cand = calloc(cap, 1);
+	s->miss_region = calloc((size_t)((s->rows + 7) / 8 + 1) * ((s->cols + 7) / 8 + 1),
+				sizeof(*s->miss_region));
 	if (!s->pray || !s->pray_ok || !s->label_dot || !s->label_depth ||
 	    !s->cray || !s->comp_of || !s->dot_depth || !s->dot_miss ||
-	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand)
+	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand || !s->miss_region)
 		return -ENOMEM;
 	/*
 	 * The ray table where it is valid, if the calibration found it better
@@ -101,6 +103,7 @@ void rec_label_free(rec_session *s)
 	free(s->queue);
 	free(s->cand);
 	free(s->n_cand);
+	free(s->miss_region);
 }
 
 /* A camera-frame point to projector grid coordinates (col, row). */
@@ -534,10 +537,15 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
  * is far above the frame's typical miss is rejected, and so is one whose
  * lattice neighbourhood (5 x 5 labels) has a median miss well above it.
  */
+#define MISS_BLOCK 8 /* labels per side of a block of the regional miss level */
+
 static void miss_checks(rec_session *s, size_t m)
 {
+	const int nbr = (s->rows + MISS_BLOCK - 1) / MISS_BLOCK;
+	const int nbc = (s->cols + MISS_BLOCK - 1) / MISS_BLOCK;
 	size_t i, n = 0;
-	double g, thr1, thr2;
+	double g;
+	int br, bc;
 
 	for (i = 0; i < s->n_dots; i++)
 		if (s->dots[i].row >= 0)
@@ -545,20 +553,51 @@ static void miss_checks(rec_session *s, size_t m)
 	if (n < 8)
 		return;
 	g = rec_select(s->tmp, n, n / 2);
-	thr1 = fmax(s->o.miss_floor_mm, s->o.miss_ratio * g);
-	thr2 = fmax(0.5 * s->o.miss_floor_mm, 0.5 * s->o.miss_ratio * g);
 	s->sum.miss_median_mm = g;
-	for (i = 0; i < s->n_dots; i++)
-		if (s->dots[i].row >= 0 && i != m && s->dot_miss[i] > thr1)
+	/*
+	 * The regional miss level: the median over 3 x 3 blocks of 8 x 8
+	 * labels around each block. A calibration's error varies slowly over
+	 * the grid; an alias patch is a local excess over its region.
+	 */
+	for (br = 0; br < nbr; br++)
+		for (bc = 0; bc < nbc; bc++) {
+			int r, c;
+			size_t k = 0;
+
+			for (r = (br - 1) * MISS_BLOCK; r < (br + 2) * MISS_BLOCK; r++)
+				for (c = (bc - 1) * MISS_BLOCK; c < (bc + 2) * MISS_BLOCK; c++) {
+					int32_t j;
+
+					if (r < 0 || r >= s->rows || c < 0 || c >= s->cols)
+						continue;
+					j = s->label_dot[(size_t)r * s->cols + c];
+					if (j >= 0)
+						s->tmp[k++] = s->dot_miss[j];
+				}
+			s->miss_region[br * nbc + bc] =
+				k >= 16 ? fmax(g, rec_select(s->tmp, k, k / 2)) : g;
+		}
+	for (i = 0; i < s->n_dots; i++) {
+		int r = s->dots[i].row, c = s->dots[i].col;
+		double ref, thr1;
+
+		s->comp_of[i] = 0;
+		if (r < 0 || i == m)
+			continue;
+		ref = s->miss_region[(r / MISS_BLOCK) * nbc + c / MISS_BLOCK];
+		thr1 = fmax(s->o.miss_floor_mm, s->o.miss_ratio * ref);
+		if (s->dot_miss[i] > thr1)
 			s->comp_of[i] = -3;
-		else
-			s->comp_of[i] = 0;
+	}
 	for (i = 0; i < s->n_dots; i++) {
 		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
+		double ref, thr2;
 		size_t k = 0;
 
 		if (r < 0 || i == m || s->comp_of[i])
 			continue;
+		ref = s->miss_region[(r / MISS_BLOCK) * nbc + c / MISS_BLOCK];
+		thr2 = fmax(0.5 * s->o.miss_floor_mm, 0.5 * s->o.miss_ratio * ref);
 		for (dr = -2; dr <= 2; dr++)
 			for (dc = -2; dc <= 2; dc++) {
 				int rr = r + dr, cc = c + dc;
