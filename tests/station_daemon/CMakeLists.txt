@@ -36,6 +36,8 @@ foreach(c end_to_end bad_input)
   add_test(NAME station.replay.${c} COMMAND test_station_daemon replay_${c}
     $<TARGET_FILE:station> ${st_scan} ${st_truth})
 endforeach()
+add_test(NAME station.replay.cli_list_devices COMMAND test_station_daemon cli_list_devices
+  $<TARGET_FILE:station>)
 # The repository's station.conf with the calibration `station calibrate`
 # makes from fixtures/calib/std (as the README's main job does). The limit
 # is the thesis system's 2 mm and 80 % of the visible dots: the measured

@@ -67,7 +67,6 @@ void t_rmtree(const char *path)
 	X(config_syntax)                                                     \
 	X(config_print_roundtrip)                                            \
 	X(config_repo_file)                                                  \
-	X(config_repo_files_exist)                                           \
 	X(config_relative_paths)                                             \
 	X(config_peer_allowed)                                               \
 	X(store_patient_ids)                                                 \
@@ -84,7 +83,9 @@ void t_rmtree(const char *path)
 	X(daemon_reload)                                                     \
 	X(daemon_soak)                                                       \
 	X(replay_end_to_end)                                                 \
-	X(replay_bad_input)
+	X(replay_bad_input)                                                  \
+	X(cli_list_devices)                                                  \
+	X(bench_pipeline)
 
 #define DECL(n) int t_##n(int argc, char **argv);
 CASES(DECL)

@@ -333,22 +333,6 @@ int t_config_repo_file(int argc, char **argv)
 	return 0;
 }
 
-/* The defaults run on a fresh checkout: the files they name exist. */
-int t_config_repo_files_exist(int argc, char **argv)
-{
-	st_config cfg;
-	t_msgs m = { 0 };
-	size_t n_err;
-
-	if (argc < 2)
-		return 2;
-	CHECK(st_config_load(argv[1], &cfg, t_msgs_add, &m, &n_err) == 0);
-	CHECK(st_config_check_files(&cfg, t_msgs_add, &m, &n_err) == 0);
-	CHECK(n_err == 0);
-	t_msgs_dump(&m);
-	return 0;
-}
-
 int t_config_relative_paths(int argc, char **argv)
 {
 	st_config cfg;

@@ -1058,3 +1058,36 @@ int t_replay_bad_input(int argc, char **argv)
 	tst_fini(&t);
 	return 0;
 }
+
+/* station list and station devices as a user runs them. */
+int t_cli_list_devices(int argc, char **argv)
+{
+	char dir[PATH_MAX], errf[PATH_MAX + 32], out[65536];
+
+	if (argc < 2)
+		return 2;
+	t_tmpdir(dir, sizeof(dir));
+	snprintf(errf, sizeof(errf), "%s/err", dir);
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "list", "--data", dir, NULL },
+			  out, sizeof(out), errf) == 0);
+	CHECK(file_contains(errf, "no visits in "));
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "list", "--data", dir,
+					      "--patient", "a/../b", NULL },
+			  out, sizeof(out), errf) == 2);
+	CHECK(file_contains(errf, "patient identifier"));
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "list", "--bogus", NULL },
+			  out, sizeof(out), errf) == 2);
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "list", "--help", NULL },
+			  out, sizeof(out), errf) == 0);
+	CHECK(strstr(out, "Usage: station list") != NULL);
+	/* Whatever this machine has: every camera gets a formats line, and
+	 * the absence of devices is said, not silent. */
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "devices", "--lines", NULL },
+			  out, sizeof(out), errf) == 0);
+	CHECK(strstr(out, "no camera found") || strstr(out, "formats: "));
+	CHECK(strstr(out, "no GPIO chip found") || strstr(out, "gpiochip "));
+	CHECK(run_capture(argv[1], (char *[]){ argv[1], "devices", "extra", NULL },
+			  out, sizeof(out), errf) == 2);
+	t_rmtree(dir);
+	return 0;
+}
