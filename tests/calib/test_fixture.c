@@ -139,7 +139,7 @@ int main(int argc, char **argv)
 		CHECK(fabs(c[k] - pos[k]) < 1);
 	CHECK(ang < 0.05);
 	CHECK(st.figures.holdout_model_mm < 0.25 && st.figures.holdout_rays_mm < 0.3);
-	/* Every dot the simulator put on the board: image prediction and 3-D triangulation. */
+	/* Every dot the simulator put on the board (visible 1: plain area, 3: elsewhere on it). */
 	for (pose = 1; pose < 100; pose++) {
 		FILE *f;
 		char line[512];
@@ -157,7 +157,7 @@ int main(int argc, char **argv)
 			double u, v, xs[3], xc[3], uv[2], und[2], tuv[2], oc[3], dc[3], op[3], dp[3];
 
 			if (sscanf(line, "%d %d %d %lf %lf %lf %lf %lf", &row, &col, &vis, &u, &v, &xs[0],
-				   &xs[1], &xs[2]) != 8 || vis != 3)
+				   &xs[1], &xs[2]) != 8 || (vis != 1 && vis != 3))
 				continue;
 			calib_station_to_camera(&st, xs, xc);
 			{
@@ -165,7 +165,8 @@ int main(int argc, char **argv)
 				calib_ray *keep = st.rays;
 				st.rays = NULL;
 				if (calib_dot_predict(&st, row, col, xc[2], uv, NULL) == 0) {
-					e_img += (uv[0] - u) * (uv[0] - u) + (uv[1] - v) * (uv[1] - v);
+					double e2 = (uv[0] - u) * (uv[0] - u) + (uv[1] - v) * (uv[1] - v);
+					e_img += e2;
 					n_img++;
 				}
 				/* the 3-D point from the true image position (camera ray meets projector ray) */
@@ -209,7 +210,13 @@ int main(int argc, char **argv)
 		e_3d_rays = n_3d_rays ? sqrt(e_3d_rays / (double)n_3d_rays) : 0;
 		printf("board dots of all poses vs truth: image prediction %.4f px RMS (%zu dots); 3-D from true centroids %.3f mm RMS (model, %zu), %.3f mm RMS (ray table, %zu)\n",
 		       e_img, n_img, e_3d, n_3d, e_3d_rays, n_3d_rays);
-		CHECK(e_img < 0.1);
+		/*
+		 * At the true depth, i.e. in the true frame: the same frame turn moves
+		 * the point along the dot's epipolar line by about f b / z^2 per mm of
+		 * depth (0.33 px/mm here), hence up to ~0.2 px; the centroids
+		 * themselves are 0.03 px from the truth on the plain area.
+		 */
+		CHECK(e_img < 0.25);
 		/*
 		 * In the true frame: a principal-point error d turns the estimated
 		 * camera frame by about d / fx, i.e. 4 px -> 2.2 mrad -> 2.8 mm at 1.3 m.
