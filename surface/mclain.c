@@ -7,10 +7,11 @@
  * The line list. Every open line ("front edge") is a directed edge (u, v)
  * whose left side still waits for its triangle; the triangle on its right
  * exists already (or, at the start, nothing exists on either side). The
- * list is a dense array (append = push, pop = take the last, delete = move
- * the last into the hole) indexed by an open-addressing hash of the
- * directed edge, so append, delete, pop and "is this line in the list" are
- * O(1). A new triangle (a, b, c) closes each of its edges x->y that is in
+ * list is the thesis's: append at the tail, pop at the head, and the line
+ * the last triangle left open is taken next (temp_line). The open lines are
+ * also kept in an open-addressing hash of the directed edge, so "is this
+ * line in the list" and delete are O(1) (a deleted line's queue entry is
+ * skipped when popped). A new triangle (a, b, c) closes each of its edges x->y that is in
  * the list (List_Delete) and appends the reversed y->x of each that is not
  * (List_Append); the thesis's status rules (Unconnected/Connected/Boundary)
  * decide when the list must be searched at all: a line touching an
@@ -26,10 +27,12 @@
  * connected as a fan, which triangulates the whole cocircular cell at once
  * so that no other line can triangulate it differently.
  *
- * The search visits grid buckets in square rings around the line's
- * midpoint, clipped to the part of the grid left of the line; once a point
- * is found, only buckets meeting the current best circle can hold a better
- * one, and the search stops when the rings cover them all.
+ * The search visits grid buckets in square rings around where the circle's
+ * centre is expected, skipping buckets wholly right of the line or beyond
+ * the best circle so far; once a point is found, only buckets meeting its
+ * circle can hold a better one, and the search stops when the rings cover
+ * them all. A line with nothing near searches only the part of the grid
+ * left of it.
  */
 #include <errno.h>
 #include <math.h>
@@ -527,13 +530,6 @@ typedef struct search {
 	double rout2, rin2; /* surely outside beyond, surely inside within */
 } search;
 
-#ifdef MCLAIN_STATS
-#include <stdio.h>
-static size_t st_cells, st_pts, st_rings, st_edges, st_front;
-#define STAT(x) (x)
-#else
-#define STAT(x) ((void)0)
-#endif
 
 #if defined(__GNUC__)
 #define ALWAYS_INLINE inline __attribute__((always_inline))
@@ -569,8 +565,6 @@ static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 				return;
 		}
 	}
-	STAT(st_cells++);
-	STAT(st_pts += end - m->cstart[c]);
 
 	for (uint32_t q = m->cstart[c]; q < end; q++) {
 		const double *pq = m->xy + 2 * (size_t)q;
@@ -670,13 +664,11 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) +
 			       0.4 * (s.pv[0] - s.pu[0]));
 
-	STAT(st_edges++);
 	for (int R = 0;; R++) {
 		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
 		int a, b;
 
 		s.changed = 0;
-		STAT(st_rings++);
 		/* bottom and top rows of the ring */
 		a = ilo > lim.i0 ? ilo : lim.i0;
 		b = ihi < lim.i1 ? ihi : lim.i1;
@@ -1298,7 +1290,6 @@ static int triangulate(surf_mclain *m, size_t n)
 		u = (uint32_t)(next >> 32);
 		v = (uint32_t)next;
 		nt = find_points(m, u, v);
-		STAT(st_front = m->n_open > st_front ? m->n_open : st_front);
 		if (nt == 0) {
 			/* No point: u->v is a Boundary line. */
 			line_delete(m, line_find(m, next));
@@ -1323,10 +1314,6 @@ static int triangulate(surf_mclain *m, size_t n)
 		}
 		next = m->last_append;
 	}
-#ifdef MCLAIN_STATS
-	fprintf(stderr, "edges %zu rings %zu cells %zu pts %zu front %zu\n",
-		st_edges, st_rings, st_cells, st_pts, st_front);
-#endif
 	return ret;
 }
 
