@@ -58,6 +58,26 @@ static double now_ms(void)
 	return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
 }
 
+/* Test hook: $STATION_TEST_CAMERA_FAULT = "N:ENODEV", "N:ETIMEDOUT" or
+ * "N:FRAME" makes the replay camera's grab N (from 0) fail so. */
+static cap_replay_fault fault_from_env(void)
+{
+	const char *v = getenv("STATION_TEST_CAMERA_FAULT");
+	cap_replay_fault f = { 0 };
+	char *end;
+
+	if (!v || !*v)
+		return f;
+	f.at_grab = strtoull(v, &end, 10);
+	if (!strcmp(end, ":ENODEV"))
+		f.error = -ENODEV;
+	else if (!strcmp(end, ":ETIMEDOUT"))
+		f.error = -ETIMEDOUT;
+	else if (!strcmp(end, ":FRAME"))
+		f.error = CAP_E_FRAME;
+	return f;
+}
+
 void st_pipeline_set_stage_delay(st_pipeline *p, int ms)
 {
 	p->stage_delay_ms = ms;
@@ -172,6 +192,7 @@ int st_pipeline_open(const st_config *cfg, const char *replay_dir,
 		cc.backend = CAP_BACKEND_REPLAY;
 		cc.device = p->replay_dir;
 		cc.projector = p->proj;
+		cc.fault = fault_from_env();
 		/* A recorded scan needs no real frame rate: as fast as the
 		 * exposure allows (1 ms of readout between frames). */
 		cc.fps = 1e6 / ((double)p->cfg.exposure_us + 1000.0);

@@ -215,12 +215,33 @@ static int do_capture(struct daemon *d, const st_capture_req *req,
 {
 	int rc;
 
+	if (!d->pipe) {
+		/* The camera was lost: try the devices again. */
+		char m[512];
+
+		rc = st_pipeline_open(&d->cfg, NULL, &d->pipe, m, sizeof(m));
+		if (rc < 0) {
+			d->n_failures++;
+			snprintf(err, err_len, "devices unavailable: %s", m);
+			snprintf(d->last_error, sizeof(d->last_error), "%s", err);
+			st_err("%s", err);
+			sd_notifyf(0, "STATUS=Devices unavailable: %s", m);
+			return rc;
+		}
+		st_notice("devices reopened: %s", st_pipeline_describe(d->pipe));
+	}
 	sd_notifyf(0, "STATUS=Capturing (patient %s, %s)", req->patient,
 		   req->origin);
 	st_info("capture for patient %s (%s, uid %u)", req->patient,
 		req->origin, (unsigned)req->uid);
 	rc = st_pipeline_capture(d->pipe, d->store, req, stop_pending, d, res,
 				 err, err_len);
+	if (rc == -ENODEV) {
+		/* Projector off and camera closed now; reopened on demand. */
+		st_err("camera gone: closing the devices until the next capture");
+		st_pipeline_close(d->pipe);
+		d->pipe = NULL;
+	}
 	if (rc < 0) {
 		d->n_failures++;
 		snprintf(d->last_error, sizeof(d->last_error), "%s", err);
@@ -268,9 +289,10 @@ static void handle_request(struct daemon *d, int fd, const cJSON *req,
 		cJSON_AddNumberToObject(r, "failures", (double)d->n_failures);
 		cJSON_AddStringToObject(r, "last_visit", d->last_visit);
 		cJSON_AddStringToObject(r, "last_error", d->last_error);
-		cJSON_AddStringToObject(r, "devices", st_pipeline_describe(d->pipe));
-		cJSON_AddStringToObject(r, "calibration_sha256",
-					st_pipeline_calibration_hash(d->pipe));
+		cJSON_AddStringToObject(r, "devices", d->pipe ?
+					st_pipeline_describe(d->pipe) : "closed (camera lost)");
+		cJSON_AddStringToObject(r, "calibration_sha256", d->pipe ?
+					st_pipeline_calibration_hash(d->pipe) : "");
 		cJSON_AddStringToObject(r, "config", d->cfg.source);
 		cJSON_AddStringToObject(r, "data_dir", d->data_dir);
 		cJSON_AddNumberToObject(r, "vm_rss_kb", (double)rss);

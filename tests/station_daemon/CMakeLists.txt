@@ -22,7 +22,7 @@ set(st_truth ${STATION_SOURCE_DIR}/fixtures/calib/std/truth.json)
 if(TARGET stationd)
   add_test(NAME station.daemon.check_config COMMAND test_station_daemon daemon_check_config
     $<TARGET_FILE:stationd>)
-  foreach(c notify_stop refuse_peer capture disk_full reload)
+  foreach(c notify_stop refuse_peer capture disk_full reload camera_faults)
     add_test(NAME station.daemon.${c} COMMAND test_station_daemon daemon_${c}
       $<TARGET_FILE:stationd> ${st_scan} ${st_truth})
   endforeach()

@@ -82,6 +82,7 @@ void t_rmtree(const char *path)
 	X(daemon_disk_full)                                                  \
 	X(daemon_reload)                                                     \
 	X(daemon_soak)                                                       \
+	X(daemon_camera_faults)                                              \
 	X(replay_end_to_end)                                                 \
 	X(replay_bad_input)                                                  \
 	X(cli_list_devices)                                                  \

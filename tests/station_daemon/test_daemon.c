@@ -1091,3 +1091,55 @@ int t_cli_list_devices(int argc, char **argv)
 	t_rmtree(dir);
 	return 0;
 }
+
+/* The camera fails mid-sequence: the capture fails clearly, the projector
+ * is off, the daemon goes on (and reopens a lost camera on demand). */
+int t_daemon_camera_faults(int argc, char **argv)
+{
+	static const char *const faults[] = { "STATION_TEST_CAMERA_FAULT=3:ENODEV",
+					      "STATION_TEST_CAMERA_FAULT=3:ETIMEDOUT" };
+	struct tst t;
+	char err[512];
+	cJSON *r;
+	int rc, k;
+
+	if (argc < 4)
+		return 2;
+	for (k = 0; k < 2; k++) {
+		rc = tst_init(&t, argv[2], argv[3]);
+		if (rc)
+			return rc;
+		CHECK(tst_conf(&t, "[camera]\nframe_timeout_ms = 200\n") == 0);
+		CHECK(tst_start(&t, argv[1], (char *[]){ (char *)faults[k], NULL }) == 0);
+		if (t_failures) {
+			tst_fini(&t);
+			return 0;
+		}
+		r = request(&t, "{\"cmd\":\"capture\",\"patient\":\"F1\"}", err, sizeof(err));
+		CHECK(r && !reply_ok(r));
+		/* Grab 3 is the dot frame: the projector was on. */
+		CHECK(strstr(reply_str(r, "error"), "acquisition: dots frame: ") != NULL);
+		fprintf(stderr, "%s: %s\n", faults[k], reply_str(r, "error"));
+		cJSON_Delete(r);
+		CHECK(projector_state(&t) == '0');
+		r = request(&t, "{\"cmd\":\"capture\",\"patient\":\"F1\"}", err, sizeof(err));
+		if (k == 0) {
+			/* Reopened, and the (injected) camera is gone again. */
+			CHECK(r && !reply_ok(r));
+			CHECK(file_contains(t.log, "camera gone: closing the devices"));
+			CHECK(file_contains(t.log, "devices reopened: "));
+		} else {
+			/* A timeout is not a lost camera: the next capture works. */
+			CHECK(reply_ok(r));
+			CHECK(visit_complete(reply_str(r, "visit")));
+		}
+		cJSON_Delete(r);
+		CHECK(projector_state(&t) == '0');
+		r = request(&t, "{\"cmd\":\"ping\"}", err, sizeof(err));
+		CHECK(reply_ok(r));
+		cJSON_Delete(r);
+		CHECK(tst_stop(&t) == 0);
+		tst_fini(&t);
+	}
+	return 0;
+}
