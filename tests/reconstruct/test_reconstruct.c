@@ -250,6 +250,70 @@ static int midpoint(void)
 	return 0;
 }
 
+/*
+ * Touching dots: pairs 3.5 px apart among isolated dots. By default each
+ * pair is rejected (neither centre is sure); with split_touching both
+ * dots of a pair are found, fitted jointly.
+ */
+static int touching(void)
+{
+	synth_opts o = { 640, 480, 8, 1.5, 20, 0, 0, 5 };
+	synth_dot dots[64];
+	cvw_image amb, frame;
+	rec_session *s = NULL;
+	rec_opts opts;
+	rec_result res;
+	char err[256] = "";
+	size_t n = 0, i, j, found, n_pairs = 0;
+	double se = 0;
+	int k;
+
+	for (k = 0; k < 24; k++) {
+		double u = 40 + (k % 6) * 95 + 0.37 * k, v = 50 + (k / 6) * 100 + 0.21 * k;
+
+		dots[n++] = (synth_dot){ u, v, 1500, 1.1 };
+		if (k % 2) {
+			dots[n++] = (synth_dot){ u + 3.5, v + 0.8, 1200, 1.1 };
+			n_pairs++;
+		}
+	}
+	CHECK(!synth_render(&o, dots, n, &amb, &frame), "render");
+	rec_opts_default(&opts);
+	CHECK(!rec_session_new(NULL, 640, 480, 1000, &opts, &s, err, sizeof(err)), "session");
+	CHECK(!rec_detect(s, &frame, &amb, &res, err, sizeof(err)), "detect: %s", err);
+	printf("default: %zu dots, %zu touching blobs rejected\n", res.n_dots,
+	       res.summary.n_rej_touching);
+	CHECK(res.summary.n_rej_touching == n_pairs && res.n_dots == n - 2 * n_pairs,
+	      "pairs not rejected: %zu dots, %zu touching", res.n_dots,
+	      res.summary.n_rej_touching);
+	rec_session_free(s);
+	opts.split_touching = 1;
+	CHECK(!rec_session_new(NULL, 640, 480, 1000, &opts, &s, err, sizeof(err)), "session");
+	CHECK(!rec_detect(s, &frame, &amb, &res, err, sizeof(err)), "detect: %s", err);
+	for (i = 0, found = 0; i < n; i++) {
+		double best = 0.25;
+
+		for (j = 0; j < res.n_dots; j++) {
+			double du = res.dots[j].u - dots[i].u, dv = res.dots[j].v - dots[i].v;
+
+			if (du * du + dv * dv < best)
+				best = du * du + dv * dv;
+		}
+		if (best < 0.25) {
+			found++;
+			se += best;
+		}
+	}
+	printf("split: %zu of %zu dots found within 0.5 px, RMS %.4f px\n", found, n,
+	       found ? sqrt(se / found) : 0);
+	CHECK(found == n && res.n_dots == n, "split: %zu found, %zu dots", found, res.n_dots);
+	CHECK(sqrt(se / found) < 0.1, "split RMS %.4f", sqrt(se / found));
+	rec_session_free(s);
+	cvw_image_release(&amb);
+	cvw_image_release(&frame);
+	return 0;
+}
+
 /* Labelling and 3-D on the synthetic station (its own exact truth). */
 static int scene(int depth)
 {
@@ -359,6 +423,8 @@ int main(int argc, char **argv)
 		return synthetic(16, 1, 12.0, 640 * 16);
 	if (!strcmp(c, "no_ambient"))
 		return synthetic(8, 0, 1.5, 640);
+	if (!strcmp(c, "touching"))
+		return touching();
 	if (!strcmp(c, "empty_frame"))
 		return empty_frame();
 	if (!strcmp(c, "bad_input"))
