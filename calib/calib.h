@@ -346,6 +346,7 @@ typedef struct calib_pose_report {
 	double depth_mm;       /* camera z of the board's plain-area centre */
 	double tilt_deg;       /* board normal vs optical axis */
 	size_t n_blobs, n_on_plain, n_labelled;
+	size_t n_rejected;     /* labelled dots dropped by the projector fit (mislabels, bad blobs) */
 	double proj_rms;       /* projector reprojection RMS of its dots (grid units) */
 	int board_found;       /* board_R, board_t are valid */
 	double board_R[9], board_t[3]; /* refined board pose: X_c = R X_board + t */

@@ -1133,8 +1133,11 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	st.figures.projector_rms = fit.rms;
 	st.figures.projector_rms_px = fit.rms * rep->dot_pitch_px;
 	for (i = 0; i < n_poses; i++) {
-		if (use[i])
+		if (use[i]) {
 			rep->pose[i].proj_rms = projector_rms(pw, n_poses, use, (long)i, &fit);
+			for (j = 0; j < pw[i].n_dot; j++)
+				rep->pose[i].n_rejected += pw[i].dot[j].outlier != 0;
+		}
 		if (pw[i].board) {
 			rep->pose[i].board_found = 1;
 			memcpy(rep->pose[i].board_R, pw[i].R, sizeof(pw[i].R));

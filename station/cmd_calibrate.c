@@ -538,10 +538,10 @@ static int cmd_station(int argc, char **argv)
 	       rep.depth_max_mm, rep.tilt_max_deg);
 	for (i = 0; i < n; i++) {
 		const calib_pose_report *p = &rep.pose[i];
-		printf("  %-8s %s board RMS %.4f px  depth %6.0f mm  tilt %5.1f deg  blobs %5zu  plain %5zu  labelled %5zu  projector RMS %.4f\n",
+		printf("  %-8s %s board RMS %.4f px  depth %6.0f mm  tilt %5.1f deg  blobs %5zu  plain %5zu  labelled %5zu  rejected %3zu  projector RMS %.4f\n",
 		       obs[i].name, p->used ? (p->held_out ? "held-out" : "used    ") : "UNUSED  ",
 		       p->board_rms_px, p->depth_mm, p->tilt_deg, p->n_blobs, p->n_on_plain,
-		       p->n_labelled, p->proj_rms);
+		       p->n_labelled, p->n_rejected, p->proj_rms);
 	}
 	if (rep.n_warnings)
 		fprintf(stderr, "station calibrate station: warnings:\n%s", rep.warnings);
