@@ -60,6 +60,12 @@ calib_missing_key)
 		"$calib" >"$tmp/nokey.yml"
 	expect 3 "camera_matrix" "$station" reconstruct --calib "$tmp/nokey.yml" \
 		--dots "$scan/dots.png" -o "$tmp/A" ;;
+camera_only)
+	# a camera-only calibration (no projector model): nothing to triangulate with
+	awk 'BEGIN{skip=0} /^[a-z_]+:/{skip=0} /^(projector|ray_table):/{skip=1} !skip' \
+		"$calib" >"$tmp/cam.yml"
+	expect 3 "projector" "$station" reconstruct --calib "$tmp/cam.yml" \
+		--dots "$scan/dots.png" --ambient "$scan/ambient.png" -o "$tmp/A" ;;
 ambient_mismatch)
 	expect 3 "8-bit|16-bit|x" "$station" reconstruct --calib "$calib" \
 		--dots "$scan/dots.png" --ambient "$SCAN16/ambient.png" -o "$tmp/A" ;;
