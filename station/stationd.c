@@ -247,6 +247,11 @@ static int do_capture(struct daemon *d, const st_capture_req *req,
 		snprintf(d->last_error, sizeof(d->last_error), "%s", err);
 		st_err("capture for patient %s failed: %s", req->patient, err);
 	} else {
+		char abs[PATH_MAX];
+
+		/* The client may run elsewhere: give it an absolute path. */
+		if (realpath(res->visit, abs))
+			snprintf(res->visit, sizeof(res->visit), "%s", abs);
 		d->n_captures++;
 		snprintf(d->last_visit, sizeof(d->last_visit), "%s", res->visit);
 		st_notice("visit %s: %zu points, %zu triangles, %.0f ms",
