@@ -447,7 +447,7 @@ static box halfplane_box(const surf_mclain *m, const double *pu,
 /*
  * The circle through u, v, p (p strictly left of u->v; orient its
  * orientation value): centre, radius and a margin bounding the rounding of
- * both (relative 1e-9, plus the conditioning of near-collinear triples and
+ * both (relative 1e-7, plus the conditioning of near-collinear triples and
  * the absolute rounding of large coordinates). Returns 0 when the triple is
  * too ill-conditioned to bound.
  */
@@ -475,7 +475,7 @@ static int circle_of(const double *pu, const double *pv, const double *pp,
 		return 0;
 	cx = pu[0] + ox;
 	cy = pu[1] + oy;
-	margin = r * (1e-9 + 256.0 * 1.1102230246251565e-16 * cond2) +
+	margin = r * (1e-7 + 1024.0 * 1.1102230246251565e-16 * cond2) +
 		 1e-14 * (fabs(pu[0]) + fabs(pu[1]) + fabs(cx) + fabs(cy));
 	if (!isfinite(margin))
 		return 0;

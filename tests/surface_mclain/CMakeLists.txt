@@ -3,7 +3,8 @@ add_executable(test_surface_mclain test_mclain.c constrained.c validate.c)
 target_link_libraries(test_surface_mclain PRIVATE surface m)
 
 foreach(c lattice_40x50 square_grid hex_grid uniform clusters circle slivers
-          huge tiny duplicates few collinear nonfinite deleted reuse random)
+          huge tiny duplicates few collinear nonfinite deleted reuse random
+          validator)
   add_test(NAME surface.mclain.${c} COMMAND test_surface_mclain ${c})
 endforeach()
 

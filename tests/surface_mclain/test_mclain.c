@@ -568,6 +568,82 @@ static int case_reuse(void)
 	return 0;
 }
 
+/*
+ * The validator itself must catch broken output: a dropped triangle, a
+ * reversed one, a non-Delaunay flip, a duplicated one, a wrong index.
+ */
+static int case_validator(void)
+{
+	size_t n;
+	surf_point *p;
+	surf_mclain *m = NULL;
+	surf_tri *t, *u;
+	size_t nt;
+	val_opts vo = { 0 };
+	char msg[256];
+	int rc = 1;
+
+	rng_state = seed_from_env(8);
+	p = make_uniform(200, 10.0, 0.0);
+	n = 200;
+	t = malloc(2 * n * sizeof(*t));
+	u = malloc(2 * n * sizeof(*u));
+	vo.check_delaunay = 1;
+	CHECK(surf_mclain_new(n, &m) == 0, "new");
+	CHECK(surf_mclain_run(m, p, n, NULL, t, 2 * n, &nt, NULL) == 0, "run");
+	CHECK(!val_check(p, n, t, nt, &vo, msg, sizeof(msg)), "valid: %s", msg);
+
+	memcpy(u, t, nt * sizeof(*t));
+	CHECK(val_check(p, n, u, nt - 1, &vo, msg, sizeof(msg)), "dropped");
+	memcpy(u, t, nt * sizeof(*t));
+	u[5].v[0] = t[5].v[1];
+	u[5].v[1] = t[5].v[0];
+	CHECK(val_check(p, n, u, nt, &vo, msg, sizeof(msg)), "reversed");
+	memcpy(u, t, nt * sizeof(*t));
+	u[nt] = u[0];
+	CHECK(val_check(p, n, u, nt + 1, &vo, msg, sizeof(msg)), "duplicated");
+	memcpy(u, t, nt * sizeof(*t));
+	u[3].v[2] = (uint32_t)n;
+	CHECK(val_check(p, n, u, nt, &vo, msg, sizeof(msg)), "bad index");
+	/* flip an interior edge: still a triangulation, no longer Delaunay */
+	{
+		int flipped = 0;
+
+		memcpy(u, t, nt * sizeof(*t));
+		for (size_t a = 0; a < nt && !flipped; a++)
+			for (size_t b = a + 1; b < nt && !flipped; b++)
+				for (int i = 0; i < 3 && !flipped; i++)
+					for (int j = 0; j < 3 && !flipped; j++) {
+						uint32_t x = u[a].v[i], y = u[a].v[(i + 1) % 3];
+						uint32_t c = u[a].v[(i + 2) % 3];
+						uint32_t d = u[b].v[(j + 2) % 3];
+						double C[2] = { p[c].x, p[c].y }, D[2] = { p[d].x, p[d].y };
+						double X[2] = { p[x].x, p[x].y }, Y[2] = { p[y].x, p[y].y };
+
+						if (u[b].v[j] != y || u[b].v[(j + 1) % 3] != x)
+							continue;
+						/* flippable: c x d and c d y both CCW */
+						if (surf_orient2d(C, X, D) <= 0 ||
+						    surf_orient2d(C, D, Y) <= 0)
+							continue;
+						u[a] = (surf_tri){ { c, x, d } };
+						u[b] = (surf_tri){ { c, d, y } };
+						flipped = 1;
+					}
+		CHECK(flipped, "no flippable edge");
+		CHECK(val_check(p, n, u, nt, &vo, msg, sizeof(msg)), "flip");
+		vo.check_delaunay = 0;
+		CHECK(!val_check(p, n, u, nt, &vo, msg, sizeof(msg)),
+		      "flip is a triangulation: %s", msg);
+	}
+	rc = 0;
+	surf_mclain_free(m);
+	free(t);
+	free(u);
+	free(p);
+	return rc;
+}
+
 /* Thousands of small random sets from degenerate generators. */
 static int case_random(void)
 {
@@ -958,6 +1034,7 @@ static const tcase cases[] = {
 	{ "deleted", case_deleted },
 	{ "reuse", case_reuse },
 	{ "random", case_random },
+	{ "validator", case_validator },
 	{ "orient_grid", case_orient_grid },
 	{ "orient_near_line", case_orient_near_line },
 	{ "incircle_near", case_incircle_near },
