@@ -254,6 +254,53 @@ static int case_back(void)
 	return rc;
 }
 
+/*
+ * The boundary surface/boundary.c generates (thesis 3.5.3) for the back and
+ * for random sets: the constrained run must accept it and tile it.
+ */
+static int case_generated_boundary(void)
+{
+	static set s;
+	static uint32_t b[4096];
+
+	for (int c = 0; c < 60; c++) {
+		size_t nb = 0;
+		surf_boundary_report br;
+		char what[64];
+		int ret;
+
+		memset(&s, 0, sizeof(s));
+		rng = 9000 + (uint64_t)c;
+		if (c == 0) {
+			for (int r = 0; r < 50; r++)
+				for (int k = 0; k < 40; k++) {
+					double u = (k - 20) * 8.0, v = (r - 25) * 8.0;
+					double z = 600.0 + 0.002 * u * u;
+					double f = 600.0 / z;
+
+					add(&s, u * f + 0.3 * (unit() - 0.5),
+					    v * f + 0.3 * (unit() - 0.5));
+				}
+		} else {
+			int n = 50 + (int)(rnd() % 400);
+
+			for (int i = 0; i < n; i++)
+				add(&s, 100 * unit(), 100 * unit());
+		}
+		ret = surf_boundary_generate(s.p, s.n, NULL, 0, NULL, b, 4096, &nb,
+					     &br);
+		if (ret) {
+			fprintf(stderr, "case %d: surf_boundary_generate: %s\n", c,
+				surf_strerror(ret));
+			return 1;
+		}
+		snprintf(what, sizeof(what), "generated boundary %d", c);
+		if (run(what, &s, b, nb, NULL, 0, NULL, 0, 0, NULL))
+			return 1;
+	}
+	return 0;
+}
+
 /* Points exactly on a boundary segment split it. */
 static int case_on_segment(void)
 {
@@ -530,6 +577,7 @@ static const ccase ccases[] = {
 	{ "fig_5_2", case_fig_5_2 },
 	{ "back", case_back },
 	{ "on_segment", case_on_segment },
+	{ "generated_boundary", case_generated_boundary },
 	{ "orientation_deleted", case_orientation_deleted },
 	{ "errors", case_errors },
 	{ "random", case_random },
