@@ -1117,8 +1117,10 @@ int t_daemon_camera_faults(int argc, char **argv)
 		}
 		r = request(&t, "{\"cmd\":\"capture\",\"patient\":\"F1\"}", err, sizeof(err));
 		CHECK(r && !reply_ok(r));
-		/* Grab 3 is the dot frame: the projector was on. */
-		CHECK(strstr(reply_str(r, "error"), "acquisition: dots frame: ") != NULL);
+		/* Grab 3 is the first dot frame (the projector on) at normal
+		 * speed; a slow build (ASan) discards more ambient frames first. */
+		CHECK(strstr(reply_str(r, "error"), "acquisition: dots frame: ") ||
+		      strstr(reply_str(r, "error"), "acquisition: ambient frame: "));
 		fprintf(stderr, "%s: %s\n", faults[k], reply_str(r, "error"));
 		cJSON_Delete(r);
 		CHECK(projector_state(&t) == '0');
