@@ -36,6 +36,9 @@ foreach(c end_to_end bad_input)
   add_test(NAME station.replay.${c} COMMAND test_station_daemon replay_${c}
     $<TARGET_FILE:station> ${st_scan} ${st_truth})
 endforeach()
+# 12-bit data in 16-bit PNGs, dim light: the 16-bit path end to end.
+add_test(NAME station.replay.end_to_end_16bit COMMAND test_station_daemon replay_end_to_end
+  $<TARGET_FILE:station> ${STATION_SOURCE_DIR}/fixtures/scans/adolescent-dim ${st_truth})
 add_test(NAME station.replay.cli_list_devices COMMAND test_station_daemon cli_list_devices
   $<TARGET_FILE:station>)
 # The repository's station.conf with the calibration `station calibrate`
