@@ -13,7 +13,7 @@ foreach(c orient_grid orient_near_line incircle_near incircle_integer
   add_test(NAME surface.predicates.${c} COMMAND test_surface_mclain ${c})
 endforeach()
 
-foreach(c fig_3_9 fig_3_13 fig_3_14 fig_5_2 back on_segment generated_boundary
+foreach(c fig_3_9 fig_3_13 fig_3_14 fig_5_2 back on_segment generated_boundary comb
           orientation_deleted errors random)
   add_test(NAME surface.constrained.${c}
            COMMAND test_surface_mclain constrained ${c})

@@ -301,6 +301,45 @@ static int case_generated_boundary(void)
 	return 0;
 }
 
+/*
+ * Combs: a lattice rectangle with narrow slits cut down from its top edge
+ * between lattice columns (0.4 wide, so no point falls inside), every quad
+ * cocircular and the lattice points of the top edge on its segments. The
+ * unconstrained Delaunay edges would cross every slit.
+ */
+static int case_comb(void)
+{
+	static set s;
+
+	for (int c = 0; c < 200; c++) {
+		int W = 4 + (int)(rnd() % 20), H = 3 + (int)(rnd() % 12);
+		char what[64];
+
+		memset(&s, 0, sizeof(s));
+		rng = 777 + (uint64_t)c;
+		grid(&s, W + 1, H + 1, 1.0);
+		vert(&s, 0, 0);
+		vert(&s, W, 0);
+		vert(&s, W, H);
+		/* right to left along the top, slits on the way */
+		for (int x = W - 1; x >= 0; x--) {
+			if (rnd() % 3 == 0) {
+				double d = (double)(rnd() % (unsigned)H) + 0.5;
+
+				vert(&s, x + 0.7, H);
+				vert(&s, x + 0.7 - 0.1 * (double)(rnd() % 3), H - d);
+				vert(&s, x + 0.3, H - d);
+				vert(&s, x + 0.3, H);
+			}
+		}
+		vert(&s, 0, H);
+		snprintf(what, sizeof(what), "comb %d (%d x %d)", c, W, H);
+		if (run_simple(what, &s))
+			return 1;
+	}
+	return 0;
+}
+
 /* Points exactly on a boundary segment split it. */
 static int case_on_segment(void)
 {
@@ -578,6 +617,7 @@ static const ccase ccases[] = {
 	{ "back", case_back },
 	{ "on_segment", case_on_segment },
 	{ "generated_boundary", case_generated_boundary },
+	{ "comb", case_comb },
 	{ "orientation_deleted", case_orientation_deleted },
 	{ "errors", case_errors },
 	{ "random", case_random },
