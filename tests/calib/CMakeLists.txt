@@ -14,7 +14,7 @@ set_tests_properties(calib.file.opencv_reference PROPERTIES SKIP_RETURN_CODE 77)
 # Station calibration on poses rendered by the tests' own renderer.
 add_executable(test_calib_station test_station.c synth.c)
 target_link_libraries(test_calib_station PRIVATE calib m)
-foreach(case synthetic few_poses bad_images)
+foreach(case synthetic few_poses similar_poses bad_images)
   add_test(NAME calib.station.${case} COMMAND test_calib_station ${case})
 endforeach()
 

@@ -37,12 +37,20 @@ struct run {
 	calib_station_report rep;
 };
 
+static int run_calib_from(struct run *r, int expect_rc);
+
 static int run_calib(struct run *r, int n_poses, int expect_rc)
+{
+	synth_init(&r->s, n_poses);
+	return run_calib_from(r, expect_rc);
+}
+
+/* Calibrates the poses already set up in r->s. */
+static int run_calib_from(struct run *r, int expect_rc)
 {
 	char err[512] = "";
 	int i, rc;
 
-	synth_init(&r->s, n_poses);
 	for (i = 0; i < r->s.n_poses; i++) {
 		cvw_image b, d;
 		char name[16];
@@ -184,6 +192,33 @@ static int few_poses(void)
 	return 0;
 }
 
+/* Six poses at nearly one depth and tilt: warned as too similar. */
+static int similar_poses(void)
+{
+	static struct run r;
+	int i;
+
+	memset(&r, 0, sizeof(r));
+	synth_init(&r.s, 12);
+	/* move each board along the camera ray through its plain-area centre to 1300 mm */
+	for (i = 1; i < 7; i++) {
+		struct synth_pose *p = &r.s.pose[i];
+		double cb[2] = { 600, 120 }, x[3], k;
+		int j;
+
+		for (j = 0; j < 3; j++)
+			x[j] = p->R[3 * j] * cb[0] + p->R[3 * j + 1] * cb[1] + p->t[j];
+		k = 1300.0 / x[2];
+		for (j = 0; j < 3; j++)
+			p->t[j] = k * x[j] - (p->R[3 * j] * cb[0] + p->R[3 * j + 1] * cb[1]);
+	}
+	r.s.n_poses = 7;
+	CHECK(run_calib_from(&r, 0) == 0);
+	CHECK(strstr(r.rep.warnings, "poses too similar: depths") != NULL);
+	run_free(&r);
+	return 0;
+}
+
 /* A wrong image size and an image without a board. */
 static int bad_images(void)
 {
@@ -223,6 +258,8 @@ int main(int argc, char **argv)
 		return synthetic();
 	if (!strcmp(c, "few_poses"))
 		return few_poses();
+	if (!strcmp(c, "similar_poses"))
+		return similar_poses();
 	if (!strcmp(c, "bad_images"))
 		return bad_images();
 	fprintf(stderr, "unknown case '%s'\n", c);
