@@ -604,7 +604,7 @@ static size_t split_peaks(rec_session *s, const cvw_image *d, const cvw_image *a
 			  const struct rec_comp *c, double *pu, double *pv,
 			  double *pk)
 {
-	struct { int x, y; float v; } cand[16];
+	struct peak { int x, y; float v; } cand[16];
 	const float noise = sig_at(s, c->px, c->py);
 	const float bg = bg_at(s, c->px, c->py);
 	const float lo = fmaxf((float)s->o.peak_sigma * noise, 0.15f * c->peak);
@@ -647,7 +647,7 @@ static size_t split_peaks(rec_session *s, const cvw_image *d, const cvw_image *a
 	/* strongest first */
 	for (i = 1; i < nc; i++)
 		for (j = i; j > 0 && cand[j].v > cand[j - 1].v; j--) {
-			__typeof__(cand[0]) t = cand[j];
+			struct peak t = cand[j];
 
 			cand[j] = cand[j - 1];
 			cand[j - 1] = t;

@@ -830,7 +830,13 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 	s->sum.n_labelled = n_lab;
 	s->sum.used_ray_table = s->use_rays;
 	s->sum.n_points = s->n_points;
-	if (tail < s->o.min_component)
+	if (tail < s->o.min_component) {
+		/* no subject: no points (the dots keep their labels for display) */
+		for (i = 0; i < s->n_dots; i++)
+			s->dots[i].point = -1;
+		s->n_points = 0;
+		s->sum.n_points = 0;
 		return CALIB_E_LABEL;
+	}
 	return 0;
 }
