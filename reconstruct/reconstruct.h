@@ -182,8 +182,10 @@ int rec_detect(rec_session *s, const cvw_image *dots, const cvw_image *ambient,
  * Needs a session made with a calibration. Every detected dot appears in
  * res->dots with its status; the points are the dots with status
  * REC_DOT_POINT, in increasing dot order. Errors: those of rec_detect,
- * REC_E_NODOTS, REC_E_NOMARKER, REC_E_MARKER_RANGE, REC_E_CALIB; on an
- * error after detection res still holds the detected dots (n_points 0).
+ * REC_E_NODOTS, REC_E_NOMARKER, REC_E_MARKER_RANGE, REC_E_CALIB, and
+ * CALIB_E_LABEL when fewer than opts.min_component dots connect to the
+ * marker; on an error after detection res still holds the detected dots
+ * (n_points 0).
  */
 int rec_session_run(rec_session *s, const cvw_image *dots,
 		    const cvw_image *ambient, rec_result *res, char *err,
