@@ -518,7 +518,9 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	{
 		const struct rec_cand *cd = cand_find(s, (size_t)best, (int32_t)ln);
 
-		if (!best_hypothesis(s, best, (int32_t)ln)) {
+		/* two labelled neighbours agree already: no need to weigh aliases */
+		if (support(s, rn, cn, cd->depth) < 2 &&
+		    !best_hypothesis(s, best, (int32_t)ln)) {
 			s->dots[best].status = REC_DOT_AMBIGUOUS;
 			return -1;
 		}
