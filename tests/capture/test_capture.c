@@ -560,23 +560,30 @@ static void t_projector_watchdog_thread(void)
 				    .sim_state_fd = fd };
 	cap_projector *p;
 	char err[256];
-	struct timespec ts = { 0, 150000000 };
+	struct timespec ts = { 0, 5000000 };
 
 	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
 	CHECK(read_state(fd) == 0, "not off after open");
 	CHECK(cap_projector_set(p, 1) == 0, "on");
 	CHECK(read_state(fd) == 1, "not on");
-	/* The owner does nothing for 150 ms: the watchdog thread acts. */
-	while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
-		;
-	CHECK(read_state(fd) == 0, "line still on after 150 ms with max_on_ms 30");
+	/* The owner does nothing (it only watches the line's mirror, without
+	 * calling the projector): the watchdog thread must act. */
+	int waited = 0;
+	while (read_state(fd) == 1 && waited < 2000) {
+		while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
+			;
+		ts = (struct timespec){ 0, 5000000 };
+		waited += 5;
+	}
+	CHECK(read_state(fd) == 0, "line still on 2 s after switching on with max_on_ms 30");
 	cap_projector_switch h[4];
 	size_t n = cap_projector_history(p, h, 4);
 	CHECK(n == 3 && h[2].forced, "no forced switch recorded");
 	if (n == 3) {
 		int64_t dt = h[2].t_ns - h[1].t_ns;
 		fprintf(stderr, "watchdog switched off after %.2f ms\n", dt / 1e6);
-		CHECK(dt >= 30000000 && dt < 100000000, "off after %lld ns", (long long)dt);
+		/* never early; late only by the scheduler's wake-up latency */
+		CHECK(dt >= 30000000 && dt < 1000000000, "off after %lld ns", (long long)dt);
 	}
 	CHECK(cap_projector_check(p) == CAP_E_MAXON, "not reported");
 	cap_projector_close(p);

@@ -1,7 +1,9 @@
 # Hardware in a VM: Debian's kernel under qemu with v4l2loopback, vivid,
 # vimc and gpio-sim; our capture code runs inside (run-vm.sh). hw.vm boots
 # the guest once and records every case; each hw.<case> reports its own
-# line. Where the VM cannot start, all of them report SKIP.
+# line. Where the VM cannot start, all of them report SKIP. hw.vm runs
+# alone (RUN_SERIAL): qemu's TCG takes both cores, and other suites have
+# timing-sensitive cases.
 #
 # The guest program links the capture archive with a tiny OpenCV-free
 # stand-in for cv/'s image functions (cvw_shim.c): OpenCV's libraries
@@ -14,7 +16,7 @@ set(hw_results ${CMAKE_CURRENT_BINARY_DIR}/vm-results.txt)
 add_test(NAME hw.vm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-vm.sh $<TARGET_FILE:hwcapture>
   ${CMAKE_CURRENT_BINARY_DIR}/vm ${hw_results})
 set_tests_properties(hw.vm PROPERTIES FIXTURES_SETUP hwvm LABELS "nosan;hw"
-  SKIP_RETURN_CODE 77 TIMEOUT 420 RESOURCE_LOCK hwvm)
+  SKIP_RETURN_CODE 77 TIMEOUT 420 RUN_SERIAL TRUE)
 foreach(c v4l2loopback_sequence gpio_watchdog gpio_active_low gpio_sigterm gpio_trigger
           vivid_formats devices libcamera_vimc v4l2_unplug v4l2_stall_projector_off)
   add_test(NAME hw.${c} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-result.sh ${hw_results} hw.${c})
