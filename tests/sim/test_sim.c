@@ -615,8 +615,18 @@ static int t_chessboard_order(void)
 	poses = cJSON_GetObjectItemCaseSensitive(root, "poses");
 	np = cJSON_GetArraySize(poses);
 	CHECK(np >= 10, "%d poses", np);
+	{
+		const cJSON *cp = cJSON_GetObjectItemCaseSensitive(root, "camera_poses");
+
+		CHECK(cJSON_GetArraySize(cp) >= 6, "%d camera views", cJSON_GetArraySize(cp));
+		np += cJSON_GetArraySize(cp);
+	}
 	for (k = 0; k < np; k++) {
-		const cJSON *p = cJSON_GetArrayItem(poses, k);
+		int nd = cJSON_GetArraySize(poses), is_cam = k >= nd;
+		const cJSON *p = is_cam ? cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(
+							  root, "camera_poses"),
+						  k - nd) :
+				       cJSON_GetArrayItem(poses, k);
 		const cJSON *R = cJSON_GetObjectItemCaseSensitive(p, "R");
 		const cJSON *t = cJSON_GetObjectItemCaseSensitive(p, "t");
 		double c[108], s2 = 0, Rm[9], tv[3];
@@ -627,12 +637,12 @@ static int t_chessboard_order(void)
 			Rm[i] = cJSON_GetArrayItem(R, i)->valuedouble;
 		for (i = 0; i < 3; i++)
 			tv[i] = cJSON_GetArrayItem(t, i)->valuedouble;
-		snprintf(path, sizeof(path), "%s/fixtures/calib/std/pose%02d_board.png",
-			 src_dir, k + 1);
+		snprintf(path, sizeof(path), "%s/fixtures/calib/std/%s%02d_board.png",
+			 src_dir, is_cam ? "cam" : "pose", is_cam ? k - nd + 1 : k + 1);
 		CHECK(cvw_image_read(path, &img, err, sizeof(err)) == 0, "%s", err);
 		rc = cvw_chessboard_find(&img, 9, 6, 0, c, err, sizeof(err));
 		cvw_image_release(&img);
-		CHECK(rc == 0, "pose %d: chessboard not found: %s", k + 1, err);
+		CHECK(rc == 0, "%s: chessboard not found: %s", path, err);
 		for (j = 0; j < 6; j++)
 			for (i = 0; i < 9; i++) {
 				double X[3] = { i * 25.0, j * 25.0, 0 }, u, v, e;
@@ -643,11 +653,11 @@ static int t_chessboard_order(void)
 					X[q] += tv[q];
 				cam_project(&cam, X, &u, &v);
 				e = hypot(c[2 * (j * 9 + i)] - u, c[2 * (j * 9 + i) + 1] - v);
-				CHECK(e < 0.5, "pose %d corner %d,%d off by %.3f px", k + 1, i, j, e);
+				CHECK(e < 0.5, "%s: corner %d,%d off by %.3f px", path, i, j, e);
 				s2 += e * e;
 				worst = fmax(worst, e);
 			}
-		printf("pose %d: corners RMS %.4f px vs truth\n", k + 1, sqrt(s2 / 54));
+		printf("%s: corners RMS %.4f px vs truth\n", path, sqrt(s2 / 54));
 	}
 	printf("worst corner %.4f px\n", worst);
 	cJSON_Delete(root);
