@@ -973,7 +973,17 @@ static void put_bits(struct bits *b, uint32_t code, int len)
 	}
 }
 
+/* with_dht 0: no DHT segment, as many USB cameras send MJPEG; the
+ * decoder must use the standard tables (Annex K.3), so the AC EOB is
+ * then coded with the standard luminance AC code 1010. */
+static size_t make_jpeg_opt(uint8_t *out, int bw, int bh, const uint8_t *blocks, int with_dht);
+
 static size_t make_jpeg(uint8_t *out, int bw, int bh, const uint8_t *blocks)
+{
+	return make_jpeg_opt(out, bw, bh, blocks, 1);
+}
+
+static size_t make_jpeg_opt(uint8_t *out, int bw, int bh, const uint8_t *blocks, int with_dht)
 {
 	/* Annex K.3 table K.3: luminance DC code lengths */
 	static const uint8_t dc_bits[16] = { 0, 1, 5, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0 };
@@ -1002,12 +1012,14 @@ static size_t make_jpeg(uint8_t *out, int bw, int bh, const uint8_t *blocks)
 	B(0xff); B(0xc0); B(0); B(11); B(8);        /* SOF0 */
 	B(H >> 8); B(H & 0xff); B(W >> 8); B(W & 0xff);
 	B(1); B(1); B(0x11); B(0);
-	B(0xff); B(0xc4); B(0); B(3 + 16 + 12); B(0x00); /* DHT DC0 */
-	for (int i = 0; i < 16; i++) B(dc_bits[i]);
-	for (int i = 0; i < 12; i++) B(i);
-	B(0xff); B(0xc4); B(0); B(3 + 16 + 1); B(0x10);  /* DHT AC0: EOB only */
-	B(1); for (int i = 1; i < 16; i++) B(0);
-	B(0x00);
+	if (with_dht) {
+		B(0xff); B(0xc4); B(0); B(3 + 16 + 12); B(0x00); /* DHT DC0 */
+		for (int i = 0; i < 16; i++) B(dc_bits[i]);
+		for (int i = 0; i < 12; i++) B(i);
+		B(0xff); B(0xc4); B(0); B(3 + 16 + 1); B(0x10);  /* DHT AC0: EOB only */
+		B(1); for (int i = 1; i < 16; i++) B(0);
+		B(0x00);
+	}
 	B(0xff); B(0xda); B(0); B(8); B(1); B(1); B(0x00); B(0); B(63); B(0); /* SOS */
 	struct bits bs = { out + n, 0, 0, 0 };
 	int pred = 0;
@@ -1020,7 +1032,10 @@ static size_t make_jpeg(uint8_t *out, int bw, int bh, const uint8_t *blocks)
 		put_bits(&bs, dc_code[cat], dc_len[cat]);
 		if (cat)
 			put_bits(&bs, (uint32_t)(diff < 0 ? diff + (1 << cat) - 1 : diff), cat);
-		put_bits(&bs, 0, 1); /* EOB: the one AC code, "0" */
+		if (with_dht)
+			put_bits(&bs, 0, 1); /* EOB: the one AC code, "0" */
+		else
+			put_bits(&bs, 0xa, 4); /* EOB in table K.5: 1010 */
 	}
 	while (bs.nacc)
 		put_bits(&bs, 1, 1); /* pad with ones */
@@ -1053,6 +1068,15 @@ static void t_v4l2_mjpeg(void)
 				ok = 0;
 			}
 	CHECK(ok, "MJPEG pixels");
+	/* without DHT (the usual USB camera MJPEG) */
+	len = make_jpeg_opt(jpg, 4, 3, blocks, 0);
+	rc = cap_convert_mjpeg(jpg, len, &d, err, sizeof(err));
+	CHECK(rc == 0, "decode without DHT: %d %s", rc, err);
+	for (int y = 0; ok && rc == 0 && y < 24; y++)
+		for (int x = 0; x < 32; x++)
+			if (px(&d, x, y) != blocks[(y / 8) * 4 + x / 8])
+				ok = 0;
+	CHECK(ok, "MJPEG pixels without DHT");
 	/* a corrupt frame is a failed frame, not a crash */
 	memset(jpg + 30, 0x5a, 40);
 	rc = cap_convert_mjpeg(jpg, 60, &d, err, sizeof(err));
