@@ -396,6 +396,41 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 }
 
 /*
+ * w[k] = exp(-(t0 + k)^2 * inv) for k < n by the recurrence of a sampled
+ * Gaussian (three exp() per row instead of n), restarted at the peak so
+ * that no factor underflows on the way.
+ */
+static void gauss_row(double t0, double inv, int n, double *w)
+{
+	int k, kc = (int)lround(-t0);
+
+	if (kc < 0)
+		kc = 0;
+	if (kc > n - 1)
+		kc = n - 1;
+	{
+		double t = t0 + kc, g = exp(-t * t * inv);
+		double c = exp(-2 * inv), r = exp(-(2 * t + 1) * inv), q;
+
+		/* upwards from kc: g(k+1) = g(k) r(k), r(k+1) = r(k) c */
+		w[kc] = g;
+		for (k = kc + 1, q = r; k < n; k++) {
+			g *= q;
+			q *= c;
+			w[k] = g;
+		}
+		/* downwards: g(k-1) = g(k) d(k), d(k) = exp((2 t(k) - 1) inv), d(k-1) = d(k) c */
+		g = w[kc];
+		q = exp((2 * t - 1) * inv);
+		for (k = kc - 1; k >= 0; k--) {
+			g *= q;
+			q *= c;
+			w[k] = g;
+		}
+	}
+}
+
+/*
  * Background-subtracted window of radius R around (cx, cy) into s->win,
  * minus the Gaussian models of blended neighbours (sub: n_sub quadruples
  * u, v, amplitude, sigma).
@@ -417,11 +452,37 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 				row[x] = 0;
 			continue;
 		}
-		for (x = 0; x < W; x++) {
-			int xx = cx - R + x;
+		{
+			/* the part of the row inside the image, by depth */
+			int x0 = cx - R < 0 ? R - cx : 0;
+			int x1 = cx + R >= s->w ? s->w - 1 - (cx - R) : W - 1;
+			const float fb = (float)b;
 
-			row[x] = xx < 0 || xx >= s->w ? 0 :
-				 (float)(px_diff(d, a, xx, yy) - b);
+			for (x = 0; x < x0; x++)
+				row[x] = 0;
+			for (x = x1 + 1; x < W; x++)
+				row[x] = 0;
+			if (d->depth == 8) {
+				const uint8_t *pd = (const uint8_t *)d->data +
+						    (size_t)yy * d->stride + (cx - R);
+				const uint8_t *pa = a ? (const uint8_t *)a->data +
+							(size_t)yy * a->stride + (cx - R) :
+						      NULL;
+
+				for (x = x0; x <= x1; x++)
+					row[x] = (float)((int)pd[x] - (pa ? (int)pa[x] : 0)) - fb;
+			} else {
+				const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
+									(size_t)yy * d->stride) +
+						     (cx - R);
+				const uint16_t *pa = a ? (const uint16_t *)((const uint8_t *)a->data +
+									    (size_t)yy * a->stride) +
+							 (cx - R) :
+						       NULL;
+
+				for (x = x0; x <= x1; x++)
+					row[x] = (float)((int)pd[x] - (pa ? (int)pa[x] : 0)) - fb;
+			}
 		}
 	}
 	for (k = 0; k < n_sub; k++) {
@@ -496,16 +557,8 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		double inv = 1.0 / (2 * sw * sw), M, du, dv;
 		int x, y;
 
-		for (x = 0; x < W; x++) {
-			double dx = cx - R + x - u;
-
-			wx[x] = exp(-dx * dx * inv);
-		}
-		for (y = 0; y < W; y++) {
-			double dy = cy - R + y - v;
-
-			wy[y] = exp(-dy * dy * inv);
-		}
+		gauss_row(cx - R - u, inv, W, wx);
+		gauss_row(cy - R - v, inv, W, wy);
 		S0 = 0;
 		for (y = 0; y < W; y++) {
 			const float *row = s->win + (size_t)y * W;
