@@ -358,8 +358,9 @@ const char *cap_trigger_error(const cap_trigger *t);
  * is reported on its leading edge, without waiting); edges inside the
  * window (contact bounce) are not acted on, but the level they leave is
  * remembered, and once it has held for the window it becomes the state
- * (so a press that began inside a release's bounce is still reported,
- * at the next edge). Each press is reported once.
+ * (at the next edge, or by cap_debounce_settle once the window has
+ * passed: a press hidden in bounce is reported). Each press is reported
+ * once.
  */
 typedef struct cap_debounce {
 	int64_t window_ns;
