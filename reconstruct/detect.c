@@ -546,7 +546,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
 		*bg_io = (float)b;
 	}
-	R = (int)ceil(3.0 * fmax(sw, sig0)) + 2;
+	R = (int)ceil(3.0 * (fixed_sw > 0 ? sw : fmax(sw, sig0))) + 1;
 	if (R > REC_WIN_R)
 		R = REC_WIN_R;
 	W = 2 * R + 1;
