@@ -317,10 +317,15 @@ typedef struct calib_blob {
 /*
  * The measurements of one pose, made from its two frames (no model
  * needed): the board's corners (found = 0 if the board was not found) and
- * the blobs of `dots - board`. Free with calib_pose_obs_free.
+ * the blobs of `dots - board`. A camera-only view (camera_only = 1) has a
+ * board frame only (capture.json `camera_poses`): its corners count for
+ * the camera intrinsics and the joint refinement (its board pose a free
+ * unknown there, constrained by its corners), it has no blobs. Free with
+ * calib_pose_obs_free.
  */
 typedef struct calib_pose_obs {
 	int found;
+	int camera_only;     /* a chessboard-only view, no dots */
 	double *corners;     /* 2 * cols * rows (owned) */
 	calib_blob *blobs;   /* owned */
 	size_t n_blobs;
@@ -329,8 +334,9 @@ typedef struct calib_pose_obs {
 
 /*
  * Measures one pose: both images must be desc->width x desc->height
- * (CALIB_E_SIZE otherwise) with the same depth. A pose without a board is
- * not an error (found = 0, reason in err); other errors are.
+ * (CALIB_E_SIZE otherwise) with the same depth. dots == NULL measures a
+ * camera-only view (corners only, camera_only = 1). A pose without a board
+ * is not an error (found = 0, reason in err); other errors are.
  */
 int calib_pose_measure(const calib_capture_desc *desc,
 		       const struct cvw_image *board,
@@ -340,7 +346,9 @@ void calib_pose_obs_free(calib_pose_obs *obs);
 
 /* Per-pose outcome of calib_station_estimate. */
 typedef struct calib_pose_report {
-	int used;              /* board found and dots labelled */
+	int camera_only;       /* a chessboard-only view (corners, no dots) */
+	int used;              /* board found and dots labelled (camera-only
+				* views: board found, used for the camera) */
 	int held_out;          /* the pose kept out of the projector fit */
 	double board_rms_px;   /* camera reprojection RMS of this pose */
 	double depth_mm;       /* camera z of the board's plain-area centre */
@@ -353,8 +361,9 @@ typedef struct calib_pose_report {
 } calib_pose_report;
 
 typedef struct calib_station_report {
-	size_t n_poses;
-	calib_pose_report *pose;   /* n_poses (owned) */
+	size_t n_poses;            /* all views: dot poses and camera-only views */
+	calib_pose_report *pose;   /* n_poses (owned), in the order of obs */
+	size_t n_camera_views;     /* camera-only views whose board was found */
 	int held_out;              /* pose index, -1 if none */
 	size_t n_rays_valid;
 	double dot_pitch_px;       /* median dot spacing in the camera image */
@@ -369,7 +378,8 @@ typedef void (*calib_progress_fn)(void *ctx, const char *line);
 
 /*
  * The whole station from the measured poses: camera intrinsics from the
- * boards, each pose's board plane, the dots' 3-D points (camera ray meets
+ * boards (of the dot poses and of the camera-only views, in any order in
+ * obs), each pose's board plane, the dots' 3-D points (camera ray meets
  * board plane) labelled (row, col) from the marker by grid-neighbour
  * walking, the projector as an inverse camera (intrinsics, distortion,
  * pose relative to the camera), the per-dot ray table, the default

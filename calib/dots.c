@@ -159,8 +159,31 @@ int calib_pose_measure(const calib_capture_desc *desc,
 
 	memset(out, 0, sizeof(*out));
 	snprintf(out->name, sizeof(out->name), "%s", name ? name : "pose");
-	if (!board || !dots || !board->data || !dots->data)
+	if (!board || !board->data || (dots && !dots->data))
 		return -EINVAL;
+	if (!dots) {
+		/* a camera-only view: the chessboard's corners, no blobs */
+		out->camera_only = 1;
+		if (board->width != desc->width || board->height != desc->height) {
+			calib_set_err(err, err_len, "%s: board image %dx%d, the capture says %dx%d",
+				      out->name, board->width, board->height, desc->width,
+				      desc->height);
+			return CALIB_E_SIZE;
+		}
+		out->corners = malloc(per * 2 * sizeof(double));
+		if (!out->corners) {
+			calib_set_err(err, err_len, "%s: out of memory", out->name);
+			return -ENOMEM;
+		}
+		rc = calib_board_find(board, &desc->board, out->corners, err, err_len);
+		if (rc == 0) {
+			out->found = 1;
+			return 0;
+		}
+		free(out->corners);
+		out->corners = NULL;
+		return rc == CALIB_E_BOARD ? 0 : rc;
+	}
 	if (board->width != desc->width || board->height != desc->height ||
 	    dots->width != desc->width || dots->height != desc->height) {
 		calib_set_err(err, err_len,

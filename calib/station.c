@@ -870,8 +870,10 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	/* 1: camera */
 	for (i = 0; i < n_poses; i++) {
 		rep->pose[i].n_blobs = obs[i].n_blobs;
+		rep->pose[i].camera_only = obs[i].camera_only;
 		if (!obs[i].found) {
-			warn(rep, "%s: no chessboard found; pose not used", obs[i].name);
+			warn(rep, "%s: no chessboard found; %s not used", obs[i].name,
+			     obs[i].camera_only ? "camera view" : "pose");
 			continue;
 		}
 		memcpy(corners + n_found * per * 2, obs[i].corners, per * 2 * sizeof(double));
@@ -895,9 +897,24 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 		memcpy(pw[i].rv, cam.rvecs + 3 * j, 3 * sizeof(double));
 		rodrigues_to_matrix(cam.rvecs + 3 * j, pw[i].R);
 		memcpy(pw[i].t, cam.tvecs + 3 * j, 3 * sizeof(double));
-		pw[i].used = 1;
 		pw[i].board = 1;
+		if (obs[i].camera_only) {
+			/* corners only: the camera and the joint refinement, no dots */
+			double cb[3] = { 0.5 * (desc->board.cols - 1) * desc->board.square_mm,
+					 0.5 * (desc->board.rows - 1) * desc->board.square_mm, 0 }, ctr[3];
+
+			m3_mul_v(pw[i].R, cb, ctr);
+			rep->pose[i].depth_mm = ctr[2] + pw[i].t[2];
+			rep->pose[i].tilt_deg = acos(fmin(1, fabs(pw[i].R[8]))) * 180 / M_PI;
+			rep->pose[i].used = 1;
+			rep->n_camera_views++;
+			continue;
+		}
+		pw[i].used = 1;
 	}
+	if (rep->n_camera_views)
+		progress(prog, ctx, "camera: %zu of the boards are camera-only views (corners, no dots)",
+			 rep->n_camera_views);
 
 	/* 2: per pose, dots in 3-D on the board plane, labelled */
 	rep->depth_min_mm = 1e300;

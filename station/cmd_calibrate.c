@@ -41,8 +41,9 @@ static void calibrate_usage(FILE *out)
 		"  error overall and per view, outlier views flagged; written as OpenCV\n"
 		"  FileStorage YAML in the layout of OpenCV's calibration sample.\n"
 		"station: the whole station from a calibration capture directory described by\n"
-		"  DIR/capture.json (format in docs/calibration.md): camera intrinsics, the\n"
-		"  projector as an inverse camera, the per-dot ray table, the station frame,\n"
+		"  DIR/capture.json (format in docs/calibration.md): camera intrinsics (from\n"
+		"  the boards of the poses and of the optional chessboard-only camera_poses),\n"
+		"  the projector as an inverse camera, the per-dot ray table, the station frame,\n"
 		"  and a report (camera and projector RMS, 3-D error on a held-out pose,\n"
 		"  warnings for too few or too similar poses). --reference-pose N makes the\n"
 		"  board of pose N (from 1) the station frame (x along its rows, y up it, z\n"
@@ -293,13 +294,15 @@ static int json_reals(const cJSON *o, const char *key, int n, double *v,
 
 /*
  * Parses capture.json into desc and the pose file names (malloc'd array of
- * 2 * n strings inside the cJSON tree, valid while *root lives).
+ * 2 * (n_poses + n_cam) strings inside the cJSON tree, valid while *root
+ * lives): the `poses` (board, dots), then the optional `camera_poses`
+ * (board, NULL).
  */
 static int parse_capture(const char *path, const char *text, calib_capture_desc *desc,
 			 cJSON **root, const char ***files, size_t *n_poses,
-			 char *err, size_t err_len)
+			 size_t *n_cam, char *err, size_t err_len)
 {
-	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *type;
+	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *type, *cams;
 	cJSON *r;
 	size_t i = 0;
 
@@ -368,7 +371,13 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 		snprintf(err, err_len, "%s: poses: empty", path);
 		goto bad;
 	}
-	*files = calloc(2 * *n_poses, sizeof(char *));
+	cams = cJSON_GetObjectItemCaseSensitive(r, "camera_poses");
+	if (cams && !cJSON_IsArray(cams)) {
+		snprintf(err, err_len, "%s: camera_poses: not an array", path);
+		goto bad;
+	}
+	*n_cam = cams ? (size_t)cJSON_GetArraySize(cams) : 0;
+	*files = calloc(2 * (*n_poses + *n_cam), sizeof(char *));
 	if (!*files) {
 		snprintf(err, err_len, "out of memory");
 		goto bad;
@@ -385,6 +394,22 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 		(*files)[2 * i] = b->valuestring;
 		(*files)[2 * i + 1] = d->valuestring;
 		i++;
+	}
+	if (cams) {
+		size_t k = 0;
+
+		cJSON_ArrayForEach(p, cams) {
+			const cJSON *b = cJSON_GetObjectItemCaseSensitive(p, "board");
+
+			if (!cJSON_IsString(b) || strchr(b->valuestring, '/')) {
+				snprintf(err, err_len, "%s: camera_poses[%zu]: board must be a file name in the directory", path, k);
+				goto bad;
+			}
+			(*files)[2 * i] = b->valuestring;
+			(*files)[2 * i + 1] = NULL;
+			i++;
+			k++;
+		}
 	}
 	*root = r;
 	return 0;
@@ -410,7 +435,7 @@ static int cmd_station(int argc, char **argv)
 	calib_station_report rep;
 	cJSON *root = NULL;
 	char err[PATH_MAX + 1024], path[PATH_MAX], *json = NULL, *text = NULL;
-	size_t n = 0, i, len;
+	size_t n = 0, n_pose = 0, n_cam = 0, i, len;
 	int flags = 0, rc, ret = ST_EXIT_FAIL, ref_pose = 0;
 
 	memset(&st, 0, sizeof(st));
@@ -447,11 +472,13 @@ static int cmd_station(int argc, char **argv)
 	}
 	snprintf(path, sizeof(path), "%s/capture.json", dir);
 	json = read_file(path, &len, err, sizeof(err));
-	if (!json || parse_capture(path, json, &desc, &root, &files, &n, err, sizeof(err))) {
+	if (!json || parse_capture(path, json, &desc, &root, &files, &n_pose, &n_cam, err,
+				   sizeof(err))) {
 		fprintf(stderr, "station calibrate station: %s\n", err);
 		ret = ST_EXIT_INPUT;
 		goto out;
 	}
+	n = n_pose + n_cam;
 	obs = calloc(n, sizeof(*obs));
 	if (!obs) {
 		fprintf(stderr, "station calibrate station: out of memory\n");
@@ -469,24 +496,34 @@ static int cmd_station(int argc, char **argv)
 			ret = ST_EXIT_INPUT;
 			goto out;
 		}
-		snprintf(path, sizeof(path), "%s/%s", dir, files[2 * i + 1]);
-		rc = cvw_image_read(path, &d, err, sizeof(err));
-		if (rc) {
-			cvw_image_release(&b);
-			fprintf(stderr, "station calibrate station: %s\n", err);
-			ret = ST_EXIT_INPUT;
-			goto out;
+		memset(&d, 0, sizeof(d));
+		if (files[2 * i + 1]) {
+			snprintf(path, sizeof(path), "%s/%s", dir, files[2 * i + 1]);
+			rc = cvw_image_read(path, &d, err, sizeof(err));
+			if (rc) {
+				cvw_image_release(&b);
+				fprintf(stderr, "station calibrate station: %s\n", err);
+				ret = ST_EXIT_INPUT;
+				goto out;
+			}
 		}
-		rc = calib_pose_measure(&desc, &b, &d, name, &obs[i], err, sizeof(err));
+		rc = calib_pose_measure(&desc, &b, files[2 * i + 1] ? &d : NULL, name, &obs[i], err,
+					sizeof(err));
 		cvw_image_release(&b);
-		cvw_image_release(&d);
+		if (files[2 * i + 1])
+			cvw_image_release(&d);
 		if (rc) {
-			fprintf(stderr, "station calibrate station: %s (%s, %s): %s\n", dir, files[2 * i], files[2 * i + 1], err);
+			fprintf(stderr, "station calibrate station: %s (%s%s%s): %s\n", dir, files[2 * i],
+				files[2 * i + 1] ? ", " : "", files[2 * i + 1] ? files[2 * i + 1] : "", err);
 			ret = rc == CALIB_E_SIZE ? ST_EXIT_INPUT : ST_EXIT_FAIL;
 			goto out;
 		}
-		fprintf(stderr, "station calibrate station: [%zu/%zu] %s: board %s, %zu blobs\n", i + 1, n,
-			name, obs[i].found ? "found" : "NOT found", obs[i].n_blobs);
+		if (obs[i].camera_only)
+			fprintf(stderr, "station calibrate station: [%zu/%zu] %s: board %s (camera view)\n",
+				i + 1, n, name, obs[i].found ? "found" : "NOT found");
+		else
+			fprintf(stderr, "station calibrate station: [%zu/%zu] %s: board %s, %zu blobs\n",
+				i + 1, n, name, obs[i].found ? "found" : "NOT found", obs[i].n_blobs);
 	}
 	rc = calib_station_estimate(&desc, n, obs, flags, print_progress, NULL, &st, &rep, err,
 				    sizeof(err));
@@ -496,9 +533,9 @@ static int cmd_station(int argc, char **argv)
 		goto out;
 	}
 	if (ref_pose) {
-		if ((size_t)ref_pose > n || !rep.pose[ref_pose - 1].board_found) {
+		if ((size_t)ref_pose > n_pose || !rep.pose[ref_pose - 1].board_found) {
 			fprintf(stderr, "station calibrate station: --reference-pose %d: %s\n", ref_pose,
-				(size_t)ref_pose > n ? "no such pose" : "its board was not found");
+				(size_t)ref_pose > n_pose ? "no such pose" : "its board was not found");
 			ret = ST_EXIT_INPUT;
 			goto out;
 		}
@@ -507,7 +544,8 @@ static int cmd_station(int argc, char **argv)
 		fprintf(stderr, "station calibrate station: station frame: the board of %s\n",
 			obs[ref_pose - 1].name);
 	}
-	printf("station calibration from %s: %d poses used\n", dir, st.figures.n_poses);
+	printf("station calibration from %s: %d poses used, %zu camera-only views\n", dir,
+	       st.figures.n_poses, rep.n_camera_views);
 	printf("camera    %dx%d  fx %.3f fy %.3f cx %.3f cy %.3f  k1 %.5f k2 %.5f p1 %.6f p2 %.6f k3 %.5f\n",
 	       st.camera.width, st.camera.height, st.camera.K[0], st.camera.K[4], st.camera.K[2],
 	       st.camera.K[5], st.camera.dist[0], st.camera.dist[1], st.camera.dist[2],
@@ -538,6 +576,13 @@ static int cmd_station(int argc, char **argv)
 	       rep.depth_max_mm, rep.tilt_max_deg);
 	for (i = 0; i < n; i++) {
 		const calib_pose_report *p = &rep.pose[i];
+
+		if (p->camera_only) {
+			printf("  %-8s %s board RMS %.4f px  depth %6.0f mm  tilt %5.1f deg  (camera view: corners only)\n",
+			       obs[i].name, p->used ? "camera  " : "UNUSED  ", p->board_rms_px,
+			       p->depth_mm, p->tilt_deg);
+			continue;
+		}
 		printf("  %-8s %s board RMS %.4f px  depth %6.0f mm  tilt %5.1f deg  blobs %5zu  plain %5zu  labelled %5zu  rejected %3zu  projector RMS %.4f\n",
 		       obs[i].name, p->used ? (p->held_out ? "held-out" : "used    ") : "UNUSED  ",
 		       p->board_rms_px, p->depth_mm, p->tilt_deg, p->n_blobs, p->n_on_plain,
