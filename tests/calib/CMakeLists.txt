@@ -52,3 +52,9 @@ add_test(NAME calib.fixture.bad_input
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad_capture.sh $<TARGET_FILE:station> ${CALIB_STD}
           ${CMAKE_CURRENT_BINARY_DIR}/bad_capture ${OPENCV_LEFT}/left01.jpg)
 set_tests_properties(calib.fixture.bad_input PROPERTIES SKIP_RETURN_CODE 77)
+# A capture.json without the optional camera_poses (the key renamed, so unknown and
+# ignored): the dot poses' boards alone still calibrate the station.
+add_test(NAME calib.fixture.no_camera_poses
+  COMMAND sh -c "[ -f \"$1/capture.json\" ] || exit 77; rm -rf \"$2\" && mkdir -p \"$2\" && cp \"$1\"/pose*.png \"$2\"/ && sed 's/\"camera_poses\"/\"camera_poses_unknown\"/' \"$1/capture.json\" > \"$2/capture.json\" && \"$0\" calibrate station \"$2\" -o \"$2/calib.yml\" 2>/dev/null | grep '12 poses used, 0 camera-only views' && test -s \"$2/calib.yml\""
+          $<TARGET_FILE:station> ${CALIB_STD} ${CMAKE_CURRENT_BINARY_DIR}/no_camera_poses)
+set_tests_properties(calib.fixture.no_camera_poses PROPERTIES SKIP_RETURN_CODE 77)

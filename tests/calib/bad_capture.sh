@@ -40,5 +40,14 @@ mk badjson
 head -c 200 "$src/capture.json" > "$work/badjson/capture.json"
 expect truncated_json 3 "capture.json:.*not valid JSON" "$work/badjson"
 
+mk cams
+cp "$src"/cam*_board.png "$work/cams/"
+rm "$work/cams/cam03_board.png"
+expect missing_camera_view 3 "cam03_board.png: No such file" "$work/cams"
+
+mk camtype
+sed 's/"camera_poses":/"camera_poses": 3, "x":/' "$src/capture.json" > "$work/camtype/capture.json"
+expect camera_poses_type 3 "capture.json: camera_poses: not an array" "$work/camtype"
+
 expect no_dir 3 "capture.json: No such file" "$work/nonexistent"
 exit $fail

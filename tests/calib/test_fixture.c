@@ -106,13 +106,18 @@ int main(int argc, char **argv)
 	       100 * (st.camera.K[4] - fy) / fy, st.camera.K[2], cx, st.camera.K[5], cy);
 	CHECK(st.figures.camera_rms_px < 0.1);
 	CHECK(st.figures.projector_rms_px < 0.2);
-	CHECK(fabs(st.camera.K[0] - fx) / fx < 0.001 && fabs(st.camera.K[4] - fy) / fy < 0.001);
 	/*
-	 * The principal point is the weak parameter of this capture (9x6 x 25 mm
-	 * board, ~300 x 190 px of a 1920 x 1200 image): its leave-one-pose-out
-	 * (jackknife) standard error is about 1.3 px in cx, so 4 px is 3 sigma.
+	 * Tolerances about twice what is measured since the capture has 8
+	 * chessboard-only camera views over the whole field (capture.json
+	 * camera_poses) besides the 12 dot poses: fx +0.028 %, fy +0.018 %,
+	 * cx +1.0 px, cy +0.06 px. Before them (12 boards, all left of the
+	 * image centre) cx was off by 2.2 px with a jackknife standard error
+	 * of 1.3 px and the limit was 4 px. The principal point is still the
+	 * weakest parameter: the joint refinement moves cx from 962.0 (the
+	 * 20 chessboards alone) to 963.3 at the same RMS.
 	 */
-	CHECK(fabs(st.camera.K[2] - cx) < 4 && fabs(st.camera.K[5] - cy) < 4);
+	CHECK(fabs(st.camera.K[0] - fx) / fx < 0.0006 && fabs(st.camera.K[4] - fy) / fy < 0.0006);
+	CHECK(fabs(st.camera.K[2] - cx) < 2 && fabs(st.camera.K[5] - cy) < 1);
 	/* projector: truth R, t are projector -> camera; ours camera -> projector */
 	arr(proj, "R", Rt, 9);
 	arr(proj, "pos_mm", pos, 3);
@@ -131,14 +136,16 @@ int main(int argc, char **argv)
 		       st.projector.K[0], tfx, st.projector.K[2], st.projector.K[5],
 		       (st.projector.cols - 1) / 2.0, (st.projector.rows - 1) / 2.0, c[0], c[1], c[2],
 		       pos[0], pos[1], pos[2], ang);
-		CHECK(fabs(st.projector.K[0] - tfx) / tfx < 0.002);
-		CHECK(fabs(st.projector.K[2] - (st.projector.cols - 1) / 2.0) < 0.25);
-		CHECK(fabs(st.projector.K[5] - (st.projector.rows - 1) / 2.0) < 0.25);
+		/* measured with the camera views: +0.026 %, 0.055 and 0.001 grid units */
+		CHECK(fabs(st.projector.K[0] - tfx) / tfx < 0.001);
+		CHECK(fabs(st.projector.K[2] - (st.projector.cols - 1) / 2.0) < 0.15);
+		CHECK(fabs(st.projector.K[5] - (st.projector.rows - 1) / 2.0) < 0.15);
 	}
+	/* measured: centre (0.02, 0.00, 0.18) mm off, rotation 0.007 deg; hold-out 0.08 / 0.09 mm */
 	for (k = 0; k < 3; k++)
-		CHECK(fabs(c[k] - pos[k]) < 1);
-	CHECK(ang < 0.05);
-	CHECK(st.figures.holdout_model_mm < 0.25 && st.figures.holdout_rays_mm < 0.3);
+		CHECK(fabs(c[k] - pos[k]) < 0.5);
+	CHECK(ang < 0.03);
+	CHECK(st.figures.holdout_model_mm < 0.2 && st.figures.holdout_rays_mm < 0.2);
 	/* Every dot the simulator put on the board (visible 1: plain area, 3: elsewhere on it). */
 	for (pose = 1; pose < 100; pose++) {
 		FILE *f;
@@ -216,12 +223,15 @@ int main(int argc, char **argv)
 		 * depth (0.33 px/mm here), hence up to ~0.2 px; the centroids
 		 * themselves are 0.03 px from the truth on the plain area.
 		 */
-		CHECK(e_img < 0.25);
+		CHECK(e_img < 0.15); /* 0.088 px measured (0.11 px before the camera views) */
 		/*
 		 * In the true frame: a principal-point error d turns the estimated
-		 * camera frame by about d / fx, i.e. 4 px -> 2.2 mrad -> 2.8 mm at 1.3 m.
+		 * camera frame by about d / fx (1.0 px -> 0.54 mrad -> 0.7 mm at
+		 * 1.3 m). Measured with the camera views 0.73 mm (1.6 mm before,
+		 * when the limit was 3 mm); the SPEC's 0.25 mm is not reached yet
+		 * (see docs/calibration.md).
 		 */
-		CHECK(e_3d < 3.0);
+		CHECK(e_3d < 1.2);
 	} else {
 		fprintf(stderr, "no truth_poseNN.tsv board dots in %s\n", argv[2]);
 		fails++;
