@@ -30,14 +30,14 @@ extern "C" {
 
 /* Project-specific errors (below -4096, never an errno). */
 #define CAP_ERRORS(X)                                                         \
-	X(CAP_E_NOTCAPTURE, -7001, "not a streaming video capture device")    \
-	X(CAP_E_FORMAT, -7002, "no supported pixel format")                   \
-	X(CAP_E_FRAME, -7003, "frame failed (flagged bad or short payload)")  \
-	X(CAP_E_MAXON, -7004, "projector reached its maximum on-time")        \
-	X(CAP_E_REPLAY, -7005, "replay directory unusable")                   \
-	X(CAP_E_LIBCAMERA, -7006, "libcamera error")                          \
-	X(CAP_E_STATE, -7007, "operation not valid in this state")            \
-	X(CAP_E_NOFRAME, -7008, "no frame exposed inside the allowed window")
+	X(CAP_E_NOTCAPTURE, -9001, "not a streaming video capture device")    \
+	X(CAP_E_FORMAT, -9002, "no supported pixel format")                   \
+	X(CAP_E_FRAME, -9003, "frame failed (flagged bad or short payload)")  \
+	X(CAP_E_MAXON, -9004, "projector reached its maximum on-time")        \
+	X(CAP_E_REPLAY, -9005, "replay directory unusable")                   \
+	X(CAP_E_LIBCAMERA, -9006, "libcamera error")                          \
+	X(CAP_E_STATE, -9007, "operation not valid in this state")            \
+	X(CAP_E_NOFRAME, -9008, "no frame exposed inside the allowed window")
 
 enum cap_error {
 #define CAP_ERROR_ENUM(name, value, text) name = value,

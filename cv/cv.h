@@ -67,6 +67,16 @@ int cvw_image_decode(const void *buf, size_t len, cvw_image *out, char *err,
 int cvw_image_encode_png(const cvw_image *img, unsigned char **buf,
 			 size_t *len, char *err, size_t err_len);
 
+/* zlib levels: the fixtures' default, and the fast one for the frame path
+ * (lossless too; a 1920x1200 frame in tens of milliseconds, not seconds). */
+#define CVW_PNG_LEVEL_DEFAULT 6
+#define CVW_PNG_LEVEL_FAST 1
+
+/* The same at a chosen zlib level, 0..9 (-EINVAL otherwise). */
+int cvw_image_encode_png_level(const cvw_image *img, int level,
+			       unsigned char **buf, size_t *len, char *err,
+			       size_t err_len);
+
 /* ---- Chessboards and calibration solvers ----------------------------- */
 
 /*

@@ -248,9 +248,17 @@ extern "C" int cvw_image_decode(const void *buf, size_t len, cvw_image *out,
 extern "C" int cvw_image_encode_png(const cvw_image *img, unsigned char **buf,
 				    size_t *len, char *err, size_t err_len)
 {
+	return cvw_image_encode_png_level(img, CVW_PNG_LEVEL_DEFAULT, buf, len,
+					  err, err_len);
+}
+
+extern "C" int cvw_image_encode_png_level(const cvw_image *img, int level,
+					  unsigned char **buf, size_t *len,
+					  char *err, size_t err_len)
+{
 	int rc;
 
-	if (!buf || !len) {
+	if (!buf || !len || level < 0 || level > 9) {
 		cvw_set_err(err, err_len, "invalid argument");
 		return -EINVAL;
 	}
@@ -261,9 +269,10 @@ extern "C" int cvw_image_encode_png(const cvw_image *img, unsigned char **buf,
 		return rc;
 	try {
 		std::vector<unsigned char> out;
-		/* Fixed settings: the bytes depend on the pixels only. */
+		/* Fixed settings: the bytes depend on the pixels and the
+		 * level only. */
 		std::vector<int> params = {
-			cv::IMWRITE_PNG_COMPRESSION, 6,
+			cv::IMWRITE_PNG_COMPRESSION, level,
 			cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT,
 		};
 		cv::Mat m = cvw_mat_wrap(img);

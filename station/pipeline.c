@@ -500,11 +500,13 @@ int st_pipeline_capture(st_pipeline *p, st_store *store,
 
 	/* 5. The frames as grabbed, and visit.json. */
 	d.rr = &rr;
-	rc = cvw_image_encode_png(&p->seq.ambient, &d.png_ambient,
-				  &d.len_ambient, m, sizeof(m));
+	rc = cvw_image_encode_png_level(&p->seq.ambient, CVW_PNG_LEVEL_FAST,
+					&d.png_ambient, &d.len_ambient, m,
+					sizeof(m));
 	if (rc == 0)
-		rc = cvw_image_encode_png(&p->seq.dots, &d.png_dots,
-					  &d.len_dots, m, sizeof(m));
+		rc = cvw_image_encode_png_level(&p->seq.dots, CVW_PNG_LEVEL_FAST,
+						&d.png_dots, &d.len_dots, m,
+						sizeof(m));
 	if (rc < 0) {
 		snprintf(err, err_len, "PNG: %s", m);
 		goto out;

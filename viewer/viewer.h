@@ -35,19 +35,19 @@ extern "C" {
 
 /* ---------------------------------------------------------------- errors */
 
-/* Module codes lie below -6000; everything else is a negative errno. */
+/* Module codes lie in -10001..-10099; everything else is a negative errno. */
 #define VW_ERRORS(X)                                                          \
-	X(VW_E_EMPTY, -6001, "nothing to show (no points or no triangles)")   \
-	X(VW_E_INDEX, -6002, "a triangle names a point that does not exist")  \
-	X(VW_E_NONFINITE, -6003, "non-finite coordinate")                     \
-	X(VW_E_NO_DISPLAY, -6004, "no display available")                     \
-	X(VW_E_NO_GL, -6005, "no usable OpenGL 3.3 core context")            \
-	X(VW_E_GL, -6006, "OpenGL error (shader or framebuffer)")            \
-	X(VW_E_PNG, -6007, "PNG encoding failed")                             \
-	X(VW_E_REFUSED, -6008, "selection refused")                           \
-	X(VW_E_NOT_SIMPLE, -6009, "boundary is not a simple polygon")         \
-	X(VW_E_CANCELLED, -6010, "closed without saving")                     \
-	X(VW_E_NOTHING, -6011, "nothing to undo")
+	X(VW_E_EMPTY, -10001, "nothing to show (no points or no triangles)")   \
+	X(VW_E_INDEX, -10002, "a triangle names a point that does not exist")  \
+	X(VW_E_NONFINITE, -10003, "non-finite coordinate")                     \
+	X(VW_E_NO_DISPLAY, -10004, "no display available")                     \
+	X(VW_E_NO_GL, -10005, "no usable OpenGL 3.3 core context")            \
+	X(VW_E_GL, -10006, "OpenGL error (shader or framebuffer)")            \
+	X(VW_E_PNG, -10007, "PNG encoding failed")                             \
+	X(VW_E_REFUSED, -10008, "selection refused")                           \
+	X(VW_E_NOT_SIMPLE, -10009, "boundary is not a simple polygon")         \
+	X(VW_E_CANCELLED, -10010, "closed without saving")                     \
+	X(VW_E_NOTHING, -10011, "nothing to undo")
 
 enum vw_error {
 #define VW_ERROR_ENUM(name, value, text) name = value,

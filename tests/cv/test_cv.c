@@ -102,6 +102,38 @@ static int deterministic(void)
 	return 0;
 }
 
+/* Every zlib level is lossless; out-of-range levels are refused. */
+static int levels(void)
+{
+	cvw_image a, b;
+	unsigned char *png = NULL;
+	size_t len = 0, len_fast = 0, len_best = 0;
+	char err[256];
+	int level;
+
+	CHECK(cvw_image_new(200, 120, 16, &a) == 0);
+	fill(&a);
+	for (level = 0; level <= 9; level++) {
+		CHECK(cvw_image_encode_png_level(&a, level, &png, &len, err,
+						 sizeof(err)) == 0);
+		CHECK(cvw_image_decode(png, len, &b, err, sizeof(err)) == 0);
+		CHECK(same(&a, &b));
+		cvw_image_release(&b);
+		free(png);
+		png = NULL;
+		if (level == CVW_PNG_LEVEL_FAST)
+			len_fast = len;
+		if (level == 9)
+			len_best = len;
+	}
+	CHECK(len_best <= len_fast);
+	CHECK(cvw_image_encode_png_level(&a, -1, &png, &len, err, sizeof(err)) == -EINVAL);
+	CHECK(cvw_image_encode_png_level(&a, 10, &png, &len, err, sizeof(err)) == -EINVAL);
+	CHECK(png == NULL);
+	cvw_image_release(&a);
+	return 0;
+}
+
 static int corrupt(void)
 {
 	cvw_image a, b;
@@ -171,6 +203,8 @@ int main(int argc, char **argv)
 		return roundtrip(16);
 	if (!strcmp(c, "image_png_deterministic"))
 		return deterministic();
+	if (!strcmp(c, "image_png_levels"))
+		return levels();
 	if (!strcmp(c, "image_corrupt"))
 		return corrupt();
 	if (!strcmp(c, "image_missing"))
