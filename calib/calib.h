@@ -92,6 +92,8 @@ typedef struct calib_figures {
 	double projector_rms_px;    /* the same expressed in camera px */
 	double holdout_model_mm;    /* 3-D RMS on the held-out pose, pinhole model */
 	double holdout_rays_mm;     /* 3-D RMS on the held-out pose, ray table */
+	double camera_cx_sd_px;     /* standard error of cx, px (0: unknown) */
+	double camera_cy_sd_px;     /* standard error of cy, px (0: unknown) */
 } calib_figures;
 
 typedef struct calib_station {
@@ -364,6 +366,12 @@ typedef struct calib_station_report {
 	size_t n_poses;            /* all views: dot poses and camera-only views */
 	calib_pose_report *pose;   /* n_poses (owned), in the order of obs */
 	size_t n_camera_views;     /* camera-only views whose board was found */
+	/*
+	 * Standard errors (1 sigma, px) of the camera's fx, fy, cx, cy from the
+	 * joint refinement (inverse normal matrix x residual variance), -1 if
+	 * unknown. A principal-point error d turns the station frame by d / fx.
+	 */
+	double camera_sd_px[4];
 	int held_out;              /* pose index, -1 if none */
 	size_t n_rays_valid;
 	double dot_pitch_px;       /* median dot spacing in the camera image */

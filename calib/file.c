@@ -275,6 +275,8 @@ int calib_station_parse(const char *text, size_t len, const char *name,
 		read_opt_real(fs, "calibration.projector_rms_px", &st.figures.projector_rms_px);
 		read_opt_real(fs, "calibration.holdout_model_mm", &st.figures.holdout_model_mm);
 		read_opt_real(fs, "calibration.holdout_rays_mm", &st.figures.holdout_rays_mm);
+		read_opt_real(fs, "calibration.camera_cx_sd_px", &st.figures.camera_cx_sd_px);
+		read_opt_real(fs, "calibration.camera_cy_sd_px", &st.figures.camera_cy_sd_px);
 	}
 	free(tab);
 	cvw_fs_close(fs);
@@ -366,6 +368,8 @@ int calib_station_format(const calib_station *st, char **text, size_t *len,
 	W(cvw_fs_write_real(fs, "projector_rms_px", st->figures.projector_rms_px));
 	W(cvw_fs_write_real(fs, "holdout_model_mm", st->figures.holdout_model_mm));
 	W(cvw_fs_write_real(fs, "holdout_rays_mm", st->figures.holdout_rays_mm));
+	W(cvw_fs_write_real(fs, "camera_cx_sd_px", st->figures.camera_cx_sd_px));
+	W(cvw_fs_write_real(fs, "camera_cy_sd_px", st->figures.camera_cy_sd_px));
 	W(cvw_fs_end_map(fs));
 	W(cvw_fs_finish(fs, text, len));
 	free(tab);

@@ -54,6 +54,12 @@ struct ba_problem {
 	const double *const *corners; /* per pose: 2 * cols * rows, or NULL */
 	const struct ba_dot *dots;
 	size_t n_dots;
+	/*
+	 * Output if not NULL: the standard errors of the camera's fx, fy, cx,
+	 * cy (px) at the solution, from the inverse normal matrix scaled by
+	 * the residual variance (all unknowns free, correlations included).
+	 */
+	double *cam_sd;
 };
 /*
  * Refines camera (K, dist), the board poses (rvecs/tvecs: board ->

@@ -287,6 +287,42 @@ static void build_normal(const struct ba *b, double *P, double *JtJ, double *Jtr
 	}
 }
 
+/*
+ * Standard errors of fx, fy, cx, cy at P: diagonal of sigma^2 (J^T J)^-1,
+ * sigma^2 = cost / (residuals - free unknowns). JtJ, A, v are scratch
+ * (N x N, N x N, N). Unknown entries (singular system) are set to -1.
+ */
+static void camera_sd(const struct ba *b, double *P, double cost, size_t n_res,
+		      double *JtJ, double *A, double *v, double sd[4])
+{
+	size_t N = b->n, i, n_free = 0;
+	double sigma2;
+	int k;
+
+	for (k = 0; k < 4; k++)
+		sd[k] = -1;
+	build_normal(b, P, JtJ, v);
+	for (i = 0; i < N; i++) {
+		if (JtJ[i * N + i] == 0)
+			JtJ[i * N + i] = 1;
+		else
+			n_free++;
+	}
+	if (2 * n_res <= n_free)
+		return;
+	sigma2 = cost / (double)(2 * n_res - n_free);
+	for (k = 0; k < 4; k++) {
+		if (!b->cam_free[k])
+			continue;
+		memcpy(A, JtJ, N * N * sizeof(double));
+		memset(v, 0, N * sizeof(double));
+		v[k] = 1;
+		if (cholesky_solve(N, A, v))
+			return;
+		sd[k] = v[k] > 0 ? sqrt(v[k] * sigma2) : -1;
+	}
+}
+
 int calib_bundle_adjust(const struct ba_problem *pb, calib_camera *cam,
 			double *rvecs, double *tvecs, double projK[9],
 			double projDist[5], double projR[9], double projT[3],
@@ -397,6 +433,8 @@ int calib_bundle_adjust(const struct ba_problem *pb, calib_camera *cam,
 		}
 		cost = newcost;
 	}
+	if (pb->cam_sd)
+		camera_sd(&b, P, cost, n_res, JtJ, A, Jtr, pb->cam_sd);
 	cam_unpack(&b, P, cam->K, cam->dist);
 	for (i = 0; i < pb->n_poses; i++) {
 		memcpy(rvecs + 3 * i, P + pose_off(i), 3 * sizeof(double));

@@ -754,8 +754,8 @@ static double projector_rms(const struct pose_work *pw, size_t n_poses, const in
  */
 static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 		 struct pose_work *pw, size_t n_poses, const int *use, int cam_flags,
-		 calib_camera *cam, struct proj_fit *f, double *ba_rms, char *err,
-		 size_t err_len)
+		 calib_camera *cam, struct proj_fit *f, double *ba_rms, double *cam_sd,
+		 char *err, size_t err_len)
 {
 	struct ba_problem pb;
 	struct ba_dot *dots = NULL;
@@ -805,6 +805,7 @@ static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 	pb.corners = corners;
 	pb.dots = dots;
 	pb.n_dots = n;
+	pb.cam_sd = cam_sd;
 	rc = calib_bundle_adjust(&pb, cam, rv, tv, f->K, f->dist, f->R, f->t, ba_rms);
 	if (rc) {
 		calib_set_err(err, err_len, "joint refinement: %s", calib_strerror(rc));
@@ -1092,7 +1093,7 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 		use[hold] = 0;
 		progress(prog, ctx, "hold-out: fitting without the dots of %s", obs[hold].name);
 		rc = solve(desc, obs, pw, n_poses, use, camera_flags, &st.camera, &fit, &ba_rms,
-			   err, err_len);
+			   NULL, err, err_len);
 		if (rc) {
 			free(save);
 			goto err;
@@ -1132,10 +1133,28 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 		double ba_rms;
 
 		rc = solve(desc, obs, pw, n_poses, use, camera_flags, &st.camera, &fit, &ba_rms,
-			   err, err_len);
+			   rep->camera_sd_px, err, err_len);
 		if (rc)
 			goto err;
 		progress(prog, ctx, "joint refinement: RMS %.4f px over corners and dots", ba_rms);
+		progress(prog, ctx, "camera standard errors: fx %.2f fy %.2f cx %.2f cy %.2f px",
+			 rep->camera_sd_px[0], rep->camera_sd_px[1], rep->camera_sd_px[2],
+			 rep->camera_sd_px[3]);
+	}
+	/*
+	 * The principal point's uncertainty turns the whole station frame by
+	 * sd / fx, which no residual and no hold-out pose can see: warn when it
+	 * moves a point at the middle depth of the poses by more than 0.1 mm
+	 * (1 sigma).
+	 */
+	{
+		double sd = fmax(rep->camera_sd_px[2], rep->camera_sd_px[3]);
+		double z = 0.5 * (rep->depth_min_mm + rep->depth_max_mm);
+		double mm = sd / st.camera.K[0] * z;
+
+		if (sd > 0 && mm > 0.1)
+			warn(rep, "principal point uncertain: cx +-%.2f px, cy +-%.2f px (1 sigma), the station frame +-%.2f mrad, +-%.2f mm at %.0f mm; add chessboard views over the whole image (capture.json camera_poses), more poses or a larger board",
+			     rep->camera_sd_px[2], rep->camera_sd_px[3], 1e3 * sd / st.camera.K[0], mm, z);
 	}
 	station_fill(&st, desc, &fit);
 	rc = build_rays(&st, pw, n_poses, use, desc, &fit, &rep->n_rays_valid);
@@ -1147,6 +1166,8 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 			rep->pose[i].board_rms_px =
 				corners_rms(obs, pw, n_poses, (long)i, &desc->board, &st.camera);
 	st.figures.n_poses = (int)n_used;
+	st.figures.camera_cx_sd_px = fmax(rep->camera_sd_px[2], 0);
+	st.figures.camera_cy_sd_px = fmax(rep->camera_sd_px[3], 0);
 	st.figures.projector_rms = fit.rms;
 	st.figures.projector_rms_px = fit.rms * rep->dot_pitch_px;
 	for (i = 0; i < n_poses; i++) {

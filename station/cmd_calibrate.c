@@ -550,7 +550,9 @@ static int cmd_station(int argc, char **argv)
 	       st.camera.width, st.camera.height, st.camera.K[0], st.camera.K[4], st.camera.K[2],
 	       st.camera.K[5], st.camera.dist[0], st.camera.dist[1], st.camera.dist[2],
 	       st.camera.dist[3], st.camera.dist[4]);
-	printf("camera    RMS %.4f px\n", st.figures.camera_rms_px);
+	printf("camera    RMS %.4f px; standard errors fx %.2f fy %.2f cx %.2f cy %.2f px\n",
+	       st.figures.camera_rms_px, rep.camera_sd_px[0], rep.camera_sd_px[1],
+	       rep.camera_sd_px[2], rep.camera_sd_px[3]);
 	printf("projector %dx%d dots  fx %.4f fy %.4f cx %.4f cy %.4f (grid units)  k1 %.5f k2 %.5f\n",
 	       st.projector.rows, st.projector.cols, st.projector.K[0], st.projector.K[4],
 	       st.projector.K[2], st.projector.K[5], st.projector.dist[0], st.projector.dist[1]);

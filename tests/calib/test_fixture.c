@@ -118,6 +118,18 @@ int main(int argc, char **argv)
 	 */
 	CHECK(fabs(st.camera.K[0] - fx) / fx < 0.0006 && fabs(st.camera.K[4] - fy) / fy < 0.0006);
 	CHECK(fabs(st.camera.K[2] - cx) < 2 && fabs(st.camera.K[5] - cy) < 1);
+	/*
+	 * The reported standard errors (0.73, 0.29 px measured) must be honest:
+	 * the true error within 3 of them, and not absurdly large.
+	 */
+	printf("camera cx, cy standard errors %.3f %.3f px (errors %.2f, %.2f sigma)\n",
+	       st.figures.camera_cx_sd_px, st.figures.camera_cy_sd_px,
+	       (st.camera.K[2] - cx) / st.figures.camera_cx_sd_px,
+	       (st.camera.K[5] - cy) / st.figures.camera_cy_sd_px);
+	CHECK(st.figures.camera_cx_sd_px > 0 && st.figures.camera_cx_sd_px < 1.5);
+	CHECK(st.figures.camera_cy_sd_px > 0 && st.figures.camera_cy_sd_px < 1.5);
+	CHECK(fabs(st.camera.K[2] - cx) < 3 * st.figures.camera_cx_sd_px);
+	CHECK(fabs(st.camera.K[5] - cy) < 3 * st.figures.camera_cy_sd_px);
 	/* projector: truth R, t are projector -> camera; ours camera -> projector */
 	arr(proj, "R", Rt, 9);
 	arr(proj, "pos_mm", pos, 3);
