@@ -12,13 +12,15 @@
 #include <getopt.h>
 #include <limits.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void usage(FILE *f)
 {
 	fprintf(f,
 		"Usage: station model A [--new-version] [--force] [--grid RxC]\n"
-		"                       [--from-labels|--thesis]\n"
+		"                       [--from-labels|--thesis] [--edit] [--view]\n"
+		"                       [--edit-script FILE]\n"
 		"The modelling package (thesis Appendix A.3): boundary (A.boundary),\n"
 		"triangulation (A.surface), export (A.ply, binary PLY). A stage whose\n"
 		"output exists is skipped; the technician's A.final_bound, when present,\n"
@@ -29,7 +31,22 @@ static void usage(FILE *f)
 		"  --force         re-run every stage, overwriting its output\n"
 		"  --grid RxC      grid of the thesis boundary method\n"
 		"  --from-labels, --thesis   boundary method (see station boundary)\n"
+		"  --edit          open the boundary editor (station edit-boundary)\n"
+		"                  between boundary and triangulation; the surface\n"
+		"                  is then made anew (a new version if one exists),\n"
+		"                  and the display opens at the end. Needs a display.\n"
+		"  --view          show the surface at the end (station view)\n"
+		"  --edit-script FILE   the same correction from an edit script,\n"
+		"                  without a display (see station edit-boundary)\n"
 		"Exit: 0 ok, 1 failed, 2 usage, 3 bad input, 4 output not written.\n");
+}
+
+/* An X11 or Wayland display named in the environment. */
+static int have_display(void)
+{
+	const char *x = getenv("DISPLAY"), *w = getenv("WAYLAND_DISPLAY");
+
+	return (x && *x) || (w && *w);
 }
 
 int st_cmd_model(int argc, char **argv)
@@ -40,6 +57,9 @@ int st_cmd_model(int argc, char **argv)
 		{ "grid", required_argument, NULL, 'g' },
 		{ "from-labels", no_argument, NULL, 'l' },
 		{ "thesis", no_argument, NULL, 't' },
+		{ "edit", no_argument, NULL, 'e' },
+		{ "view", no_argument, NULL, 'v' },
+		{ "edit-script", required_argument, NULL, 'S' },
 		{ "help", no_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 },
 	};
@@ -47,10 +67,10 @@ int st_cmd_model(int argc, char **argv)
 	char ply[PATH_MAX], out[PATH_MAX + 64], srf_new[PATH_MAX + 64];
 	char bout[PATH_MAX], suffix[32] = "";
 	const char *use_srf = srf;
-	const char *a, *use_bnd, *d_path = NULL;
+	const char *a, *use_bnd, *d_path = NULL, *script = NULL;
 	enum st_boundary_method method = ST_BOUNDARY_AUTO;
 	unsigned rows = 0, cols = 0;
-	int c, force = 0, newv = 0, rc;
+	int c, force = 0, newv = 0, edit = 0, view = 0, rc;
 	double t0 = st_file_now_ms();
 
 	optind = 1;
@@ -61,6 +81,9 @@ int st_cmd_model(int argc, char **argv)
 		case 'f': force = 1; break;
 		case 'l': method = ST_BOUNDARY_LABELS; break;
 		case 't': method = ST_BOUNDARY_THESIS; break;
+		case 'e': edit = view = 1; break;
+		case 'v': view = 1; break;
+		case 'S': edit = 1; script = optarg; break;
 		case 'g':
 			if (st_parse_grid(optarg, &rows, &cols) < 0) {
 				fprintf(stderr, "%s model: --grid %s: expected RxC, each "
@@ -99,6 +122,12 @@ int st_cmd_model(int argc, char **argv)
 	snprintf(ply, sizeof(ply), "%s.ply", a);
 	if (st_file_exists(del))
 		d_path = del;
+	if (view && !have_display()) {
+		fprintf(stderr, "%s model: --%s needs a display (DISPLAY is not "
+				"set); nothing done\n",
+			st_progname, edit ? "edit" : "view");
+		return ST_EXIT_DEVICE;
+	}
 
 	/* 1. boundary */
 	use_bnd = bnd;
@@ -115,6 +144,32 @@ int st_cmd_model(int argc, char **argv)
 		if (rc)
 			return rc;
 		use_bnd = bout;
+	}
+
+	/* 1b. the technician's corrections (thesis 3.5.4): the editor starts
+	 * from the boundary just chosen and writes A.final_bound and
+	 * A.delete_point; the surface under them is a new one. */
+	if (edit) {
+		char *ed_argv[] = { "edit-boundary", "--boundary", (char *)use_bnd,
+				    (char *)a, NULL, NULL, NULL };
+		int ed_argc = 4;
+
+		if (script) {
+			ed_argv[ed_argc++] = "--script";
+			ed_argv[ed_argc++] = (char *)script;
+		}
+		optind = 0; /* a fresh getopt scan of the new argv */
+		rc = st_cmd_edit_boundary(ed_argc, ed_argv);
+		if (rc) {
+			fprintf(stderr, "%s model: boundary not edited; stopping "
+					"before triangulation\n",
+				st_progname);
+			return rc;
+		}
+		use_bnd = fin;
+		d_path = del;
+		if (!force)
+			newv = 1;
 	}
 
 	/* one version number for the surface and its mesh */
@@ -153,5 +208,14 @@ int st_cmd_model(int argc, char **argv)
 			return rc;
 	}
 	printf("model: %s done in %.1f ms\n", a, st_file_now_ms() - t0);
+
+	/* 4. display (thesis Appendix A.3) */
+	if (view) {
+		char *vw_argv[] = { "view", "--surface", (char *)use_srf,
+				    (char *)a, NULL };
+
+		optind = 0;
+		return st_cmd_view(4, vw_argv);
+	}
 	return ST_EXIT_OK;
 }

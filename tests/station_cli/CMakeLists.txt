@@ -11,7 +11,7 @@ endif()
 
 set(cli_fixture ${STATION_SOURCE_DIR}/fixtures/points/back_2000)
 set(cli_work ${CMAKE_CURRENT_BINARY_DIR}/work)
-foreach(case model model_skip model_new_version model_final_bound deleted thesis exists
+foreach(case model model_skip model_new_version model_final_bound model_edit deleted thesis exists
     bad_points bad_boundary export help)
   add_test(NAME station.cli.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:station>

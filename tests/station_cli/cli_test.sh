@@ -50,6 +50,29 @@ model_final_bound)
 	grep -q "using the technician's A.final_bound" out.txt || fail "final_bound not used"
 	"$check" A A.surface A.final_bound A.ply || fail "model invalid"
 	;;
+model_edit)
+	# the package with the technician's correction in between (an edit
+	# script: no display needed): a boundary vertex deleted, the surface
+	# made anew under A.final_bound, without it
+	run 0 "$station" model A
+	v=$(sed -n 5p A.boundary)
+	printf 'delete-point %s\n' "$v" > edits.txt
+	run 0 "$station" model A --edit-script edits.txt
+	[ -s A.final_bound ] && [ -s A.delete_point ] || fail "edits not saved"
+	[ "$(cat A.delete_point)" = "$v" ] || fail "A.delete_point is not $v"
+	grep -qx "$v" A.final_bound && fail "deleted vertex $v still on A.final_bound"
+	[ -s A.surface.2 ] && [ -s A.ply.2 ] || fail "no new version after the edit"
+	awk -v d="$v" '$1 == d || $2 == d || $3 == d { found = 1 } END { exit !found }' A.surface.2 &&
+		fail "deleted point $v is in a triangle"
+	"$check" A A.surface.2 A.final_bound A.ply.2 || fail "edited model invalid"
+	# a refused edit stops the package before triangulation
+	echo "delete-line 0 0" > bad.txt
+	run 3 "$station" model A --edit-script bad.txt
+	[ -e A.surface.3 ] && fail "triangulated after a refused edit"
+	# --edit without a display is refused up front
+	DISPLAY= WAYLAND_DISPLAY= run 5 "$station" model A --edit
+	grep -q "needs a display" err.txt || fail "no display message"
+	;;
 deleted)
 	# a point the technician deleted takes no part
 	d=$(awk '$1 == 20 && $2 == 24 { print NR - 1 }' A.labels)
