@@ -3,6 +3,7 @@
  * 3.5.4), in a window or from an edit script, writing A.final_bound and
  * A.delete_point atomically.
  */
+#include "station/cli_view.h"
 #include "station/station.h"
 
 #include <ctype.h>
@@ -83,18 +84,6 @@ static int write_indices(FILE *f, void *ctx)
 	const struct idx_ctx *c = ctx;
 
 	return surf_indices_write(f, c->idx, c->n);
-}
-
-struct png_ctx {
-	const uint8_t *rgba;
-	int w, h;
-};
-
-static int write_png(FILE *f, void *ctx)
-{
-	const struct png_ctx *c = ctx;
-
-	return vw_png_write(f, c->rgba, c->w, c->h);
 }
 
 /* Parses an unsigned index; 0 on success. */
@@ -222,42 +211,9 @@ static int run_script(vw_editor *ed, FILE *f, const char *name)
 	return 0;
 }
 
-static int snapshot(const vw_editor *ed, int w, int h, const char *out)
+static int draw_editor(vw_offscreen *o, const void *ctx, uint8_t *rgba)
 {
-	vw_offscreen *o = NULL;
-	struct png_ctx pc;
-	uint8_t *rgba = malloc((size_t)w * h * 4);
-	char err[512];
-	int rc;
-
-	if (!rgba)
-		return ST_EXIT_FAIL;
-	rc = vw_offscreen_open(w, h, &o, err, sizeof(err));
-	if (rc) {
-		fprintf(stderr, "%s: edit-boundary: cannot render offscreen: %s\n",
-			st_progname, err);
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	rc = vw_offscreen_draw_editor(o, ed, rgba);
-	vw_offscreen_close(o);
-	if (rc) {
-		fprintf(stderr, "%s: edit-boundary: rendering failed: %s\n",
-			st_progname, vw_strerror(rc));
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	pc.rgba = rgba;
-	pc.w = w;
-	pc.h = h;
-	rc = st_atomic_write(out, write_png, &pc, err, sizeof(err));
-	free(rgba);
-	if (rc) {
-		fprintf(stderr, "%s: edit-boundary: %s\n", st_progname, err);
-		return ST_EXIT_IO;
-	}
-	fprintf(stderr, "%s: edit-boundary: wrote %s\n", st_progname, out);
-	return ST_EXIT_OK;
+	return vw_offscreen_draw_editor(o, ctx, rgba);
 }
 
 static int save(const char *a, const uint32_t *bound, size_t n_bound,
@@ -421,7 +377,8 @@ int st_cmd_edit_boundary(int argc, char **argv)
 			goto out_free;
 	}
 	if (out) {
-		ret = snapshot(ed, w, h, out);
+		ret = st_snapshot_write("edit-boundary", w, h, draw_editor, ed,
+					out, 0);
 		if (ret || !script)
 			goto out_free;
 	}

@@ -6,6 +6,7 @@
  * status line: dot count, points, marker, and whether the subject is well
  * placed in the picture.
  */
+#include "station/cli_view.h"
 #include "station/station.h"
 
 #include <errno.h>
@@ -137,18 +138,6 @@ static int parse_size(const char *s, int *w, int *h)
 	*w = (int)a;
 	*h = (int)b;
 	return 0;
-}
-
-struct png_ctx {
-	const uint8_t *rgba;
-	int w, h;
-};
-
-static int write_png(FILE *f, void *ctx)
-{
-	const struct png_ctx *c = ctx;
-
-	return vw_png_write(f, c->rgba, c->w, c->h);
 }
 
 struct preview {
@@ -300,42 +289,9 @@ static int preview_frame(struct preview *p, unsigned index)
 	return 0;
 }
 
-static int snapshot(const vw_preview_frame *f, int w, int h, const char *out)
+static int draw_preview(vw_offscreen *o, const void *ctx, uint8_t *rgba)
 {
-	vw_offscreen *o = NULL;
-	struct png_ctx pc;
-	uint8_t *rgba = malloc((size_t)w * h * 4);
-	char err[512];
-	int rc;
-
-	if (!rgba)
-		return ST_EXIT_FAIL;
-	rc = vw_offscreen_open(w, h, &o, err, sizeof(err));
-	if (rc) {
-		fprintf(stderr, "%s: preview: cannot render offscreen: %s\n",
-			st_progname, err);
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	rc = vw_offscreen_draw_preview(o, f, rgba);
-	vw_offscreen_close(o);
-	if (rc) {
-		fprintf(stderr, "%s: preview: rendering failed: %s\n",
-			st_progname, vw_strerror(rc));
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	pc.rgba = rgba;
-	pc.w = w;
-	pc.h = h;
-	rc = st_atomic_write(out, write_png, &pc, err, sizeof(err));
-	free(rgba);
-	if (rc) {
-		fprintf(stderr, "%s: preview: %s\n", st_progname, err);
-		return ST_EXIT_IO;
-	}
-	fprintf(stderr, "%s: preview: wrote %s\n", st_progname, out);
-	return ST_EXIT_OK;
+	return vw_offscreen_draw_preview(o, ctx, rgba);
 }
 
 int st_cmd_preview(int argc, char **argv)
@@ -448,7 +404,9 @@ int st_cmd_preview(int argc, char **argv)
 	if (frames != 1)
 		fputc('\n', stderr);
 	fprintf(stderr, "%s: preview: %s\n", st_progname, p.status);
-	ret = out ? snapshot(&p.frame, w, h, out) : ST_EXIT_OK;
+	ret = out ? st_snapshot_write("preview", w, h, draw_preview, &p.frame,
+				      out, 0)
+		  : ST_EXIT_OK;
 
 out_close:
 	vw_preview_window_close(pw);

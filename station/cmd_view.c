@@ -2,6 +2,7 @@
  * station view: the shaded surface of a model (thesis Appendix A.3) in a
  * window, or a PNG snapshot rendered offscreen without any display.
  */
+#include "station/cli_view.h"
 #include "station/station.h"
 
 #include <errno.h>
@@ -123,59 +124,16 @@ err_pts:
 	return rc;
 }
 
-struct png_ctx {
-	const uint8_t *rgba;
-	int w, h;
+struct scene_ctx {
+	const vw_scene *s;
+	const vw_view *v;
 };
 
-static int write_png(FILE *f, void *ctx)
+static int draw_scene(vw_offscreen *o, const void *ctx, uint8_t *rgba)
 {
-	const struct png_ctx *c = ctx;
+	const struct scene_ctx *c = ctx;
 
-	return vw_png_write(f, c->rgba, c->w, c->h);
-}
-
-static int snapshot(const vw_scene *s, const vw_view *v, int w, int h,
-		    const char *out)
-{
-	vw_offscreen *o = NULL;
-	struct png_ctx pc;
-	uint8_t *rgba;
-	char err[512];
-	int rc;
-
-	rgba = malloc((size_t)w * h * 4);
-	if (!rgba) {
-		fprintf(stderr, "%s: view: out of memory for a %dx%d image\n",
-			st_progname, w, h);
-		return ST_EXIT_FAIL;
-	}
-	rc = vw_offscreen_open(w, h, &o, err, sizeof(err));
-	if (rc) {
-		fprintf(stderr, "%s: view: cannot render offscreen: %s\n",
-			st_progname, err);
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	rc = vw_offscreen_draw_scene(o, s, v, rgba);
-	vw_offscreen_close(o);
-	if (rc) {
-		fprintf(stderr, "%s: view: rendering failed: %s\n", st_progname,
-			vw_strerror(rc));
-		free(rgba);
-		return ST_EXIT_DEVICE;
-	}
-	pc.rgba = rgba;
-	pc.w = w;
-	pc.h = h;
-	rc = st_atomic_write(out, write_png, &pc, err, sizeof(err));
-	free(rgba);
-	if (rc) {
-		fprintf(stderr, "%s: view: %s\n", st_progname, err);
-		return ST_EXIT_IO;
-	}
-	fprintf(stderr, "%s: view: wrote %s (%dx%d)\n", st_progname, out, w, h);
-	return ST_EXIT_OK;
+	return vw_offscreen_draw_scene(o, c->s, c->v, rgba);
 }
 
 int st_cmd_view(int argc, char **argv)
@@ -297,9 +255,12 @@ int st_cmd_view(int argc, char **argv)
 		goto out_free;
 	}
 	if (out) {
+		struct scene_ctx sc = { scene, &view };
+
 		if (!w || !h)
 			vw_view_fit_size(scene, &view, 800, &w, &h);
-		ret = snapshot(scene, &view, w, h, out);
+		ret = st_snapshot_write("view", w, h, draw_scene, &sc, out,
+					ST_SNAPSHOT_SIZE);
 		goto out_free;
 	}
 	if (!getenv("DISPLAY") && !getenv("WAYLAND_DISPLAY")) {
