@@ -243,6 +243,27 @@ static int bad_images(void)
 	CHECK(calib_pose_measure(&s.desc, &small, &d, "pose01", &o, err, sizeof(err)) == 0);
 	CHECK(!o.found && o.corners == NULL);
 	calib_pose_obs_free(&o);
+	/* camera-only views (no dots frame): the same corners, no blobs */
+	{
+		calib_pose_obs full;
+
+		CHECK(calib_pose_measure(&s.desc, &b, &d, "pose01", &full, err, sizeof(err)) == 0);
+		CHECK(calib_pose_measure(&s.desc, &b, NULL, "cam01", &o, err, sizeof(err)) == 0);
+		CHECK(full.found && o.found && o.camera_only && !full.camera_only);
+		CHECK(o.n_blobs == 0 && o.blobs == NULL && full.n_blobs > 0);
+		CHECK(o.corners && full.corners &&
+		      !memcmp(o.corners, full.corners, 2 * sizeof(double) * (size_t)s.desc.board.cols *
+							   (size_t)s.desc.board.rows));
+		calib_pose_obs_free(&o);
+		calib_pose_obs_free(&full);
+		CHECK(calib_pose_measure(&s.desc, &small, NULL, "cam02", &o, err, sizeof(err)) == 0);
+		CHECK(!o.found && o.camera_only && o.corners == NULL);
+		calib_pose_obs_free(&o);
+		cvw_image_release(&small);
+		CHECK(cvw_image_new(640, 480, 8, &small) == 0);
+		CHECK(calib_pose_measure(&s.desc, &small, NULL, "cam03", &o, err, sizeof(err)) == CALIB_E_SIZE);
+		CHECK(strstr(err, "cam03") && strstr(err, "640x480"));
+	}
 	cvw_image_release(&small);
 	cvw_image_release(&b);
 	cvw_image_release(&d);
