@@ -6,6 +6,29 @@
 
 #include "station/station.h"
 
+int st_parse_size(const char *cmd, const char *s, int min, int *w, int *h)
+{
+	const char *arg = s;
+	char *end;
+	long a, b;
+
+	a = strtol(s, &end, 10);
+	if (end == s || (*end != 'x' && *end != 'X'))
+		goto err;
+	s = end + 1;
+	b = strtol(s, &end, 10);
+	if (end == s || *end || a < min || b < min || a > 8192 || b > 8192)
+		goto err;
+	*w = (int)a;
+	*h = (int)b;
+	return 0;
+
+err:
+	fprintf(stderr, "%s: %s: --size %s: expected WxH, %d..8192 each\n",
+		st_progname, cmd, arg, min);
+	return ST_EXIT_USAGE;
+}
+
 struct png_ctx {
 	const uint8_t *rgba;
 	int w, h;

@@ -16,6 +16,13 @@ extern "C" {
 #endif
 
 /*
+ * The --size WxH option: W and H whole numbers in min..8192 with an x or X
+ * between. Sets *w and *h and returns 0; otherwise says "--size S:
+ * expected WxH, MIN..8192 each" and returns ST_EXIT_USAGE.
+ */
+int st_parse_size(const char *cmd, const char *s, int min, int *w, int *h);
+
+/*
  * Draws into rgba (w*h*4 bytes) with an open offscreen renderer, as the
  * vw_offscreen_draw_* functions do: 0 or a VW_E_* code. ctx is the
  * caller's.

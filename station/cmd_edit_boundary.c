@@ -250,23 +250,6 @@ static int save(const char *a, const uint32_t *bound, size_t n_bound,
 	return ST_EXIT_OK;
 }
 
-static int parse_size(const char *s, int *w, int *h)
-{
-	char *end;
-	long a, b;
-
-	a = strtol(s, &end, 10);
-	if (end == s || (*end != 'x' && *end != 'X'))
-		return -EINVAL;
-	s = end + 1;
-	b = strtol(s, &end, 10);
-	if (end == s || *end || a < 64 || b < 64 || a > 8192 || b > 8192)
-		return -EINVAL;
-	*w = (int)a;
-	*h = (int)b;
-	return 0;
-}
-
 int st_cmd_edit_boundary(int argc, char **argv)
 {
 	static const struct option opts[] = {
@@ -298,12 +281,8 @@ int st_cmd_edit_boundary(int argc, char **argv)
 			out = optarg;
 			break;
 		case 'S':
-			if (parse_size(optarg, &w, &h)) {
-				fprintf(stderr, "%s: edit-boundary: --size %s: "
-						"expected WxH, 64..8192 each\n",
-					st_progname, optarg);
+			if (st_parse_size("edit-boundary", optarg, 64, &w, &h))
 				return ST_EXIT_USAGE;
-			}
 			break;
 		case 'n':
 			dry = 1;

@@ -123,23 +123,6 @@ static void placement(const vw_mark *m, size_t n, int labelled, int w, int h,
 		snprintf(out, len, "WELL PLACED");
 }
 
-static int parse_size(const char *s, int *w, int *h)
-{
-	char *end;
-	long a, b;
-
-	a = strtol(s, &end, 10);
-	if (end == s || (*end != 'x' && *end != 'X'))
-		return -EINVAL;
-	s = end + 1;
-	b = strtol(s, &end, 10);
-	if (end == s || *end || a < 64 || b < 64 || a > 8192 || b > 8192)
-		return -EINVAL;
-	*w = (int)a;
-	*h = (int)b;
-	return 0;
-}
-
 struct preview {
 	calib_station calib;
 	int have_calib;
@@ -335,12 +318,8 @@ int st_cmd_preview(int argc, char **argv)
 			out = optarg;
 			break;
 		case 'S':
-			if (parse_size(optarg, &w, &h)) {
-				fprintf(stderr, "%s: preview: --size %s: expected WxH, "
-						"64..8192 each\n",
-					st_progname, optarg);
+			if (st_parse_size("preview", optarg, 64, &w, &h))
 				return ST_EXIT_USAGE;
-			}
 			break;
 		case 'h':
 			usage(stdout);

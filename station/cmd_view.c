@@ -44,23 +44,6 @@ static void usage(FILE *out)
 		"written, 5 no display or no OpenGL.\n");
 }
 
-static int parse_size(const char *s, int *w, int *h)
-{
-	char *end;
-	long a, b;
-
-	a = strtol(s, &end, 10);
-	if (end == s || (*end != 'x' && *end != 'X'))
-		return -EINVAL;
-	s = end + 1;
-	b = strtol(s, &end, 10);
-	if (end == s || *end || a < 16 || b < 16 || a > 8192 || b > 8192)
-		return -EINVAL;
-	*w = (int)a;
-	*h = (int)b;
-	return 0;
-}
-
 static int parse_triple(const char *s, double v[3])
 {
 	char *end;
@@ -172,12 +155,8 @@ int st_cmd_view(int argc, char **argv)
 			out = optarg;
 			break;
 		case 'S':
-			if (parse_size(optarg, &w, &h)) {
-				fprintf(stderr, "%s: view: --size %s: expected WxH, "
-						"16..8192 each\n",
-					st_progname, optarg);
+			if (st_parse_size("view", optarg, 16, &w, &h))
 				return ST_EXIT_USAGE;
-			}
 			break;
 		case 'r':
 			if (parse_triple(optarg, rot)) {
