@@ -4,6 +4,8 @@
  * program's `vproj` mode, which watches the gpio-sim line and writes the
  * dot or the ambient frame), gpio-sim for the projector and trigger
  * lines, vivid for format negotiation, vimc through libcamera.
+ * `vprojraw` feeds recorded frames (a fixture scan, converted by
+ * hwframe) for the stationd case, where stationd itself captures.
  * Prints "HW-RESULT PASS|FAIL <case> [reason]" per case.
  */
 #include <errno.h>
@@ -109,19 +111,46 @@ static int equals(const cvw_image *im, uint8_t (*f)(int, int), int *x0, int *y0)
 
 #define HOLD_FLAG "/tmp/vproj-hold-when-on"
 
-static int vproj(const char *dev, const char *value_path, int w, int h, int period_ms)
+/* The whole of a raw frame file of exactly len bytes (hwframe's output). */
+static uint8_t *read_raw(const char *path, size_t len)
+{
+	uint8_t *b = malloc(len + 1);
+	FILE *f = fopen(path, "rb");
+	size_t n = 0;
+
+	if (f && b)
+		n = fread(b, 1, len + 1, f);
+	if (f)
+		fclose(f);
+	if (!b || n != len) {
+		fprintf(stderr, "vproj: %s: not a %zu-byte raw frame\n", path, len);
+		free(b);
+		return NULL;
+	}
+	return b;
+}
+
+/* amb/dots NULL: the synthetic frames (amb_px, dot_px). Takes both. */
+static int vproj(const char *dev, const char *value_path, int w, int h, int period_ms,
+		 uint8_t *amb, uint8_t *dots)
 {
 	struct v4l2_format f = { .type = V4L2_BUF_TYPE_VIDEO_OUTPUT };
 	struct v4l2_streamparm parm = { .type = V4L2_BUF_TYPE_VIDEO_OUTPUT };
-	uint8_t *amb = malloc((size_t)w * h), *dots = malloc((size_t)w * h);
 	struct timespec next;
+	int synthetic = !amb || !dots;
 	int fd = open(dev, O_RDWR);
 
+	if (synthetic) {
+		free(amb);
+		free(dots);
+		amb = malloc((size_t)w * h);
+		dots = malloc((size_t)w * h);
+	}
 	if (fd < 0 || !amb || !dots) {
 		fprintf(stderr, "vproj: open %s: %s\n", dev, strerror(errno));
 		return 1;
 	}
-	for (int y = 0; y < h; y++)
+	for (int y = 0; synthetic && y < h; y++)
 		for (int x = 0; x < w; x++) {
 			amb[y * w + x] = amb_px(x, y);
 			dots[y * w + x] = dot_px(x, y);
@@ -645,7 +674,20 @@ int main(int argc, char **argv)
 {
 	setvbuf(stdout, NULL, _IOLBF, 0);
 	if (argc == 7 && !strcmp(argv[1], "vproj"))
-		return vproj(argv[2], argv[3], atoi(argv[4]), atoi(argv[5]), atoi(argv[6]));
+		return vproj(argv[2], argv[3], atoi(argv[4]), atoi(argv[5]), atoi(argv[6]),
+			     NULL, NULL);
+	if (argc == 9 && !strcmp(argv[1], "vprojraw")) {
+		int w = atoi(argv[6]), h = atoi(argv[7]);
+		uint8_t *amb, *dots;
+
+		if (w <= 0 || h <= 0)
+			return 2;
+		amb = read_raw(argv[4], (size_t)w * h);
+		dots = read_raw(argv[5], (size_t)w * h);
+		if (!amb || !dots)
+			return 1;
+		return vproj(argv[2], argv[3], w, h, atoi(argv[8]), amb, dots);
+	}
 	if (argc == 8 && !strcmp(argv[1], "stall"))
 		return stall(argv[2], argv[3], argv[4], atoi(argv[5]), atoi(argv[6]),
 			     (pid_t)atoi(argv[7]));
@@ -661,7 +703,9 @@ int main(int argc, char **argv)
 		return libcam();
 	if (argc == 2 && !strcmp(argv[1], "devices"))
 		return devices();
-	fprintf(stderr, "usage: hwcapture vproj OUT VALUE W H PERIOD_MS | seq CAP CHIP SYSDIR W H |\n"
+	fprintf(stderr, "usage: hwcapture vproj OUT VALUE W H PERIOD_MS |\n"
+			"       vprojraw OUT VALUE AMBIENT.raw DOTS.raw W H PERIOD_MS |\n"
+			"       seq CAP CHIP SYSDIR W H |\n"
 			"       stall CAP CHIP SYSDIR W H FEEDER_PID |\n"
 			"       trigger CHIP SYSDIR | formats DEV | unplug DEV UNBIND NAME |\n"
 			"       libcam | devices\n");

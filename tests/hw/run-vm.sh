@@ -1,5 +1,6 @@
 #!/bin/bash
-# run-vm.sh HWCAPTURE WORKDIR RESULTS - hardware-in-VM test of capture/.
+# run-vm.sh HWCAPTURE WORKDIR RESULTS [STATIOND STATION HWFRAME SOURCE_DIR]
+#   - hardware-in-VM test of capture/ (and, with the last four, of stationd).
 #
 # Boots Debian's own kernel under qemu with real virtual drivers, as
 # ../shared/hwemu/recipe.sh showed: vivid (in Debian's kernel),
@@ -12,18 +13,35 @@
 # debounce on gpio-sim edge events, negotiates formats on vivid and grabs
 # from vimc through our libcamera backend.
 #
+# With STATIOND, STATION, HWFRAME and SOURCE_DIR, the case
+# hw.stationd_capture too: on the host, `station calibrate` makes a
+# calibration from fixtures/calib/std, `station capture --replay` runs the
+# pipeline on fixtures/scans/adolescent-normal (the reference), and hwframe
+# turns that scan's two PNGs into raw GREY frames. In the guest, `hwcapture
+# vprojraw` feeds those frames into a second v4l2loopback node according to
+# gpio-sim line 4, stationd runs with camera.backend = v4l2 on that node and
+# projector.backend = gpio on that line (data on tmpfs), `station capture`
+# asks it for a visit over its socket, and the visit's A comes back on the
+# serial console (each line prefixed, with its md5). The guest's A must
+# hold the reference's points: same count and order, coordinates within
+# 1e-6 mm. stationd and station bring OpenCV's libraries (all that ldd
+# lists, about 180 MB) into the initramfs; the VM gets 3 GB.
+#
 # Writes one "PASS|FAIL case [reason]" line per case to RESULTS.
 # Exit: 0 when the guest ran (whatever the cases said: hw.<case> tests
 # read RESULTS), 77 when the VM cannot be built or started here (missing
 # tools, no Debian kernel packages reachable, qemu fails): never a pass.
 # Downloads (apt-get download, no install) and module builds are cached
-# in WORKDIR; a warm run takes about a minute.
+# in WORKDIR; a warm run takes two to three minutes under TCG (the
+# stationd case about a minute of it: OpenCV in the initramfs, the capture).
 set -euo pipefail
-[ $# = 3 ] || { echo "usage: $0 HWCAPTURE WORKDIR RESULTS" >&2; exit 2; }
+[ $# = 3 ] || [ $# = 7 ] || { echo "usage: $0 HWCAPTURE WORKDIR RESULTS [STATIOND STATION HWFRAME SOURCE_DIR]" >&2; exit 2; }
 mkdir -p "$2" "$(dirname "$3")"
 BIN=$(readlink -f "$1") W=$(readlink -f "$2") RESULTS=$(readlink -f "$3")
+STATIOND= STATION= HWFRAME= SRC=
+[ $# = 7 ] && { STATIOND=$(readlink -f "$4") STATION=$(readlink -f "$5") HWFRAME=$(readlink -f "$6") SRC=$(readlink -f "$7"); }
 ACCEL=${ACCEL:-auto}
-GUEST_TIMEOUT=${GUEST_TIMEOUT:-240}
+GUEST_TIMEOUT=${GUEST_TIMEOUT:-300}
 T0=$(date +%s)
 stamp() { echo "[hw +$(( $(date +%s) - T0 ))s] $*"; }
 skip() { echo "SKIP: $*"; rm -f "$RESULTS"; exit 77; }
@@ -89,6 +107,43 @@ if [ ! -f "$EXTRA/.built" ]; then
 fi
 [ -d udevx ] || dpkg -x debs/udev_*.deb udevx
 
+############ stationd case: host side (calibration, reference, raw frames) ############
+# ST_FAIL: why the case cannot run (reported as its FAIL line after the boot).
+ST=$W/station ST_FAIL= ST_ON=
+station_conf() { # CAMERA-AND-PROJECTOR-LINES CALIBRATION DATA_DIR
+  printf '[station]\nname = hw-vm\ndata_dir = %s\ncalibration = %s\n' "$3" "$2"
+  printf '[control]\nsocket = %s/stationd.sock\n' "$3"
+  printf '%b' "$1"
+}
+if [ -n "$STATIOND" ]; then
+  ST_ON=1
+  SCAN=$SRC/fixtures/scans/adolescent-normal
+  rm -rf "$ST"; mkdir -p "$ST/guest" "$ST/ref"
+  stamp "stationd case: calibration and reference replay on the host"
+  if ! "$STATION" calibrate station "$SRC/fixtures/calib/std" -o "$ST/guest/calib.yml" > "$ST/calibrate.log" 2>&1; then
+    ST_FAIL="host: station calibrate station fixtures/calib/std failed: $(tail -n 1 "$ST/calibrate.log")"
+  elif ! "$HWFRAME" "$SCAN/ambient.png" "$ST/guest/ambient.raw" > "$ST/guest/size" 2> "$ST/hwframe.log" ||
+       ! "$HWFRAME" "$SCAN/dots.png" "$ST/guest/dots.raw" > "$ST/size.dots" 2>> "$ST/hwframe.log" ||
+       ! cmp -s "$ST/guest/size" "$ST/size.dots"; then
+    ST_FAIL="host: raw frames: $(tail -n 1 "$ST/hwframe.log")"
+  else
+    read -r FW FH < "$ST/guest/size"
+    station_conf "[camera]\nbackend = replay\nreplay_dir = $SCAN\n[projector]\nbackend = simulated\n" \
+      "$ST/guest/calib.yml" "$ST/ref/data" > "$ST/host.conf"
+    # the guest: the same pipeline, real drivers; slow TCG, so generous times
+    station_conf "[camera]\nbackend = v4l2\ndevice = /dev/video21\nwidth = $FW\nheight = $FH\nframe_timeout_ms = 20000\n[projector]\nbackend = gpio\nchip = station-sim\nline = 4\nmax_on_ms = 5000\n" \
+      /st/calib.yml /tmp/st/data > "$ST/guest/station.conf"
+    if ! REF=$("$STATION" capture --replay "$SCAN" --config "$ST/host.conf" --patient REF 2> "$ST/ref.log") ||
+       [ ! -s "$REF/A" ]; then
+      ST_FAIL="host: station capture --replay failed: $(tail -n 1 "$ST/ref.log")"
+    else
+      cp "$REF/A" "$ST/ref-A"
+      stamp "reference: $(wc -l < "$ST/ref-A") points from the replay of $SCAN ($FW x $FH)"
+    fi
+  fi
+  [ -z "$ST_FAIL" ] || echo "stationd case: $ST_FAIL"
+fi
+
 ############ guest PID 1 ############
 cat > guest/init <<'GUEST'
 #!/bin/sh
@@ -102,7 +157,7 @@ echo "HWCAP-BOOT kernel=$(uname -r) uptime=$(cut -d' ' -f1 /proc/uptime)s"
 settle() { udevadm settle --timeout=20 2>/dev/null; }
 node_by_name() { for d in /sys/class/video4linux/video*; do [ "$(cat $d/name)" = "$1" ] && { echo /dev/${d##*/}; return 0; }; done; return 1; }
 modprobe vivid n_devs=1 || echo "HW-RESULT FAIL hw.vivid_formats: modprobe vivid"
-modprobe v4l2loopback devices=1 video_nr=20 card_label=station-loop exclusive_caps=1 || echo "HW-RESULT FAIL hw.v4l2loopback_sequence: modprobe v4l2loopback"
+modprobe v4l2loopback devices=2 video_nr=20,21 card_label=station-loop,station-vm exclusive_caps=1,1 || echo "HW-RESULT FAIL hw.v4l2loopback_sequence: modprobe v4l2loopback"
 modprobe vimc || echo "HW-RESULT FAIL hw.libcamera_vimc: modprobe vimc"
 modprobe gpio-sim || echo "HW-RESULT FAIL hw.gpio_watchdog: modprobe gpio-sim"
 settle
@@ -126,6 +181,42 @@ hwcapture devices
 kill $vp 2>/dev/null; wait $vp 2>/dev/null
 hwcapture libcam
 hwcapture unplug "$VID" /sys/bus/platform/drivers/vivid/unbind vivid.0
+if [ -x /usr/bin/stationd ]; then
+  # stationd on v4l2loopback (fed by the virtual projector) and gpio-sim line 4
+  echo "HWCAP-STATIOND uptime=$(cut -d' ' -f1 /proc/uptime)s"
+  stf=0
+  st_fail() { [ $stf = 1 ] || echo "HW-RESULT FAIL hw.stationd_capture: $*"; stf=1; }
+  V=$SYS/sim_gpio4/value
+  read -r FW FH < /st/size
+  hwcapture vprojraw /dev/video21 $V /st/ambient.raw /st/dots.raw $FW $FH 50 & vp=$!
+  mkdir -p /tmp/st/data
+  sleep 2
+  if ! stationd -c /st/station.conf -t > /tmp/st/check.log 2>&1; then
+    st_fail "stationd -t: $(tail -n 2 /tmp/st/check.log | tr '\n' ' ')"
+  else
+    stationd -c /st/station.conf 2> /tmp/st/stationd.log & sd=$!
+    n=0; while [ ! -S /tmp/st/data/stationd.sock ] && [ $n -lt 120 ] && kill -0 $sd 2>/dev/null; do sleep 1; n=$((n+1)); done
+    echo "  stationd up after ${n}s"
+    visit=$(station capture --config /st/station.conf --patient VM1 --timeout 150 2> /tmp/st/capture.err); rc=$?
+    sed 's/^/  capture: /' /tmp/st/capture.err
+    if [ $rc != 0 ] || [ ! -f "$visit/A" ]; then
+      st_fail "station capture: exit $rc: $(tail -n 1 /tmp/st/capture.err)"
+    elif [ "$(cat $V)" != 0 ]; then
+      st_fail "the projector line is on after the capture"
+    else
+      echo "HWST-A-BEGIN uptime=$(cut -d' ' -f1 /proc/uptime)s"
+      sed 's/^/HWST-A /' "$visit/A"
+      echo "HWST-A-END $(wc -l < "$visit/A") $(md5sum < "$visit/A" | cut -d' ' -f1)"
+      echo "  A sent, uptime=$(cut -d' ' -f1 /proc/uptime)s"
+    fi
+    kill -TERM $sd; wait $sd; src=$?
+    echo "  stationd stopped, uptime=$(cut -d' ' -f1 /proc/uptime)s"
+    sed 's/^/  stationd: /' /tmp/st/stationd.log | tail -n 12
+    [ $src = 0 ] || st_fail "stationd exit status $src after SIGTERM"
+    [ "$(cat $V)" = 0 ] || st_fail "the projector line is on after stationd stopped"
+  fi
+  kill $vp 2>/dev/null; wait $vp 2>/dev/null
+fi
 echo "HWCAP-DONE uptime=$(cut -d' ' -f1 /proc/uptime)s"
 dmesg | grep -iE 'BUG|Oops|WARNING' | head -5
 sync; poweroff -f
@@ -145,6 +236,12 @@ copy_with_libs() {
   done
 }
 copy_with_libs "$BIN" /usr/bin/hwcapture
+if [ -n "$ST_ON" ] && [ -z "$ST_FAIL" ]; then
+  copy_with_libs "$STATIOND" /usr/bin/stationd
+  copy_with_libs "$STATION" /usr/bin/station
+  strip "$R/usr/bin/stationd" "$R/usr/bin/station" 2>/dev/null || true
+  mkdir -p "$R/st"; cp "$ST"/guest/* "$R/st/"
+fi
 for f in "$LCDIR"/*; do [ -f "$f" ] && copy_with_libs "$f" "$f"; done
 mkdir -p "$R/usr/share"; cp -a /usr/share/libcamera "$R/usr/share/"
 cp -L /lib64/ld-linux-x86-64.so.2 "$R/lib64/"
@@ -158,9 +255,11 @@ for m in vivid vimc v4l2loopback gpio-sim configfs; do
 done | sort -u | while read -r ko; do rel=${ko#$W/kernel}; mkdir -p "$R$(dirname "$rel")"; cp "$ko" "$R$rel"; done
 cp "$W/kernel/lib/modules/$KV"/modules.{order,builtin,builtin.modinfo} "$R/lib/modules/$KV/"
 depmod -b "$R" "$KV"
+stamp "rootfs $(du -sm "$R" | cut -f1) MB"
 cp guest/init "$R/init"
 echo "root:x:0:0:root:/tmp:/bin/sh" > "$R/etc/passwd"
 (cd "$R" && find . -print0 | cpio --null -o -H newc --quiet) | zstd -q -T0 -3 -f -o "$W/initramfs.cpio.zst"
+stamp "initramfs $(( $(stat -c %s "$W/initramfs.cpio.zst") / 1048576 )) MB"
 
 ############ boot ############
 if [ "$ACCEL" = auto ]; then
@@ -176,16 +275,40 @@ case $ACCEL in
 esac
 stamp "booting (accel=$ACCEL)"
 set +e
-timeout "$GUEST_TIMEOUT" qemu-system-x86_64 $QACCEL -smp 2 -m 1024 \
+timeout "$GUEST_TIMEOUT" qemu-system-x86_64 $QACCEL -smp 2 -m 3072 \
   -kernel "$W/kernel/boot/vmlinuz-$KV" -initrd "$W/initramfs.cpio.zst" \
   -append "console=ttyS0 panic=-1 loglevel=4" \
   -display none -monitor none -serial stdio -no-reboot > out/console.log 2>&1
 qrc=$?
 set -e
-grep -a -E 'HWCAP|HW-RESULT|^  |gpio-sim|BUG|Oops' out/console.log || true
+grep -a -E 'HWCAP|HWST-A-BEGIN|HWST-A-END|HW-RESULT|^  |gpio-sim|BUG|Oops' out/console.log || true
 stamp "qemu rc=$qrc"
 grep -aq 'HWCAP-BOOT' out/console.log || skip "the VM did not boot (qemu rc=$qrc; see $W/out/console.log)"
 grep -a '^HW-RESULT ' out/console.log | sed 's/^HW-RESULT //; s/\r$//' > "$RESULTS.tmp"
 grep -aq 'HWCAP-DONE' out/console.log || echo "FAIL hw.guest_complete: the guest did not finish (qemu rc=$qrc)" >> "$RESULTS.tmp"
+if [ -n "$ST_ON" ]; then
+  if [ -n "$ST_FAIL" ]; then
+    echo "FAIL hw.stationd_capture: $ST_FAIL" >> "$RESULTS.tmp"
+  elif ! grep -q '^FAIL hw.stationd_capture' "$RESULTS.tmp"; then
+    { grep -a '^HWST-A ' out/console.log || true; } | sed 's/^HWST-A //; s/\r$//' > "$ST/guest-A"
+    end=$({ grep -a '^HWST-A-END ' out/console.log || true; } | tr -d '\r' | head -n 1)
+    if [ -z "$end" ]; then
+      echo "FAIL hw.stationd_capture: the guest sent no A (did it reach the case? see $W/out/console.log)" >> "$RESULTS.tmp"
+    elif [ "$end" != "HWST-A-END $(wc -l < "$ST/guest-A") $(md5sum < "$ST/guest-A" | cut -d' ' -f1)" ]; then
+      echo "FAIL hw.stationd_capture: A garbled on the console (guest: ${end#HWST-A-END }, received $(wc -l < "$ST/guest-A") lines)" >> "$RESULTS.tmp"
+    else
+      # same points in the same order, each coordinate within 1e-6 mm
+      awk -v tol=1e-6 'NR == FNR { ref[FNR] = $0; nref = FNR; next }
+        { n = FNR; split(ref[FNR], r); if (NF != 3) bad = bad ? bad : "line " FNR " of the guest A: " $0
+          for (i = 1; i <= 3; i++) { d = $i - r[i]; d = d < 0 ? -d : d; if (d > dmax) dmax = d } }
+        END { if (!bad && n != nref) bad = sprintf("%d points in the guest, %d in the replay", n, nref)
+              if (!bad && dmax > tol) bad = sprintf("coordinates differ by up to %.3g mm", dmax)
+              if (bad) print "FAIL hw.stationd_capture: " bad
+              else printf "PASS hw.stationd_capture: %d points equal to the replay (max |d| %.3g mm)\n", n, dmax }' \
+        "$ST/ref-A" "$ST/guest-A" >> "$RESULTS.tmp"
+    fi
+  fi
+  grep 'hw.stationd_capture' "$RESULTS.tmp" || true
+fi
 mv "$RESULTS.tmp" "$RESULTS"
 exit 0
