@@ -1599,20 +1599,258 @@ static double lattice_area(const int32_t *vr, const int32_t *vc, size_t m)
 	return 0.5 * a;
 }
 
+/*
+ * 3-D adjacency of lattice neighbours. The four forward directions of a
+ * vertex, in (dc, dr): +col, +row, the diagonal (+1, +1) and the
+ * anti-diagonal (-1, +1). A pair is adjacent when its 3-D length is at most
+ * `factor` times the median length of the same direction's pairs within
+ * LBL_WIN label steps of it (a 5 x 5 window), or when either end has no
+ * finite depth (label adjacency decides then).
+ */
+#define LBL_WIN 2
+static const int fwd_dc[4] = { 1, 0, 1, -1 };
+static const int fwd_dr[4] = { 0, 1, 1, 1 };
+
+typedef struct lbl_grid {
+	size_t W, H;
+	const uint32_t *occ;
+	unsigned char *ok; /* per vertex and forward direction */
+} lbl_grid;
+
+static int cmp_dbl(const void *x, const void *y)
+{
+	double a = *(const double *)x, b = *(const double *)y;
+
+	return (a > b) - (a < b);
+}
+
+/* The upper median of v[0..n-1] (n >= 1), reordering v (insertion sort:
+ * n is at most 25). */
+static double lbl_median(double *v, size_t n)
+{
+	size_t i, j;
+
+	for (i = 1; i < n; i++) {
+		double t = v[i];
+
+		for (j = i; j > 0 && v[j - 1] > t; j--)
+			v[j] = v[j - 1];
+		v[j] = t;
+	}
+	return v[n / 2];
+}
+
+static int lbl_jumps(lbl_grid *g, const surf_point *pts, double factor,
+		     surf_labels_report *rep)
+{
+	size_t W = g->W, H = g->H, v, n_all = 0;
+	double *len = malloc(W * H * 4 * sizeof(*len));
+	double *all = malloc(W * H * 4 * sizeof(*all));
+	double win[(2 * LBL_WIN + 1) * (2 * LBL_WIN + 1)];
+	int k;
+
+	if (!len || !all) {
+		free(len);
+		free(all);
+		return -ENOMEM;
+	}
+	for (v = 0; v < W * H; v++) {
+		for (k = 0; k < 4; k++) {
+			long c = (long)(v % W) + fwd_dc[k];
+			long r = (long)(v / W) + fwd_dr[k];
+			uint32_t a = g->occ[v], b;
+			double d;
+
+			len[v * 4 + (size_t)k] = -1;
+			g->ok[v * 4 + (size_t)k] = 0;
+			if (a == UINT32_MAX || c < 0 || c >= (long)W || r >= (long)H)
+				continue;
+			b = g->occ[(size_t)r * W + (size_t)c];
+			if (b == UINT32_MAX)
+				continue;
+			g->ok[v * 4 + (size_t)k] = 1;
+			d = sqrt((pts[a].x - pts[b].x) * (pts[a].x - pts[b].x) +
+				 (pts[a].y - pts[b].y) * (pts[a].y - pts[b].y) +
+				 (pts[a].z - pts[b].z) * (pts[a].z - pts[b].z));
+			if (!isfinite(d))
+				continue;
+			len[v * 4 + (size_t)k] = d;
+			if (k < 2)
+				all[n_all++] = d;
+		}
+	}
+	if (n_all) {
+		qsort(all, n_all, sizeof(*all), cmp_dbl);
+		rep->spacing = all[n_all / 2];
+	}
+	if (factor > 0) {
+		for (v = 0; v < W * H; v++) {
+			long c0 = (long)(v % W), r0 = (long)(v / W);
+
+			for (k = 0; k < 4; k++) {
+				double d = len[v * 4 + (size_t)k], wmin;
+				size_t nw = 0;
+				long r, c;
+
+				if (d < 0)
+					continue;
+				for (r = r0 - LBL_WIN; r <= r0 + LBL_WIN; r++)
+					for (c = c0 - LBL_WIN; c <= c0 + LBL_WIN; c++) {
+						double e;
+
+						if (r < 0 || c < 0 || r >= (long)H || c >= (long)W)
+							continue;
+						e = len[((size_t)r * W + (size_t)c) * 4 + (size_t)k];
+						if (e >= 0)
+							win[nw++] = e;
+					}
+				/* the window's minimum bounds its median
+				 * from below: most pairs pass without sorting */
+				for (wmin = INFINITY, r = 0; r < (long)nw; r++)
+					wmin = fmin(wmin, win[r]);
+				if (d > factor * wmin &&
+				    d > factor * lbl_median(win, nw)) {
+					g->ok[v * 4 + (size_t)k] = 0;
+					rep->n_cut++;
+				}
+			}
+		}
+	}
+	free(len);
+	free(all);
+	return 0;
+}
+
+/* Are the lattice vertices a and b (8-neighbours) adjacent in 3-D? */
+static int lbl_adjacent(const lbl_grid *g, size_t a, size_t b)
+{
+	long dc = (long)(b % g->W) - (long)(a % g->W);
+	long dr = (long)(b / g->W) - (long)(a / g->W);
+	int k;
+
+	if (dr < 0 || (dr == 0 && dc < 0)) {
+		size_t t = a;
+
+		a = b;
+		b = t;
+		dc = -dc;
+		dr = -dr;
+	}
+	for (k = 0; k < 4; k++)
+		if (fwd_dc[k] == dc && fwd_dr[k] == dr)
+			return g->ok[a * 4 + (size_t)k];
+	return 0;
+}
+
+/*
+ * The part of lattice cell `k` (corner order k, k+1, k+W+1, k+W) that
+ * belongs to the region: 0 none, 1 the square (four corners, four adjacent
+ * sides), 2 + i the triangle of the other three corners when corner i is
+ * left out (its three sides adjacent; of two such triangles the one with
+ * the shorter diagonal in 3-D).
+ */
+static int lbl_cell(const lbl_grid *g, const surf_point *pts, size_t k)
+{
+	size_t cn[4] = { k, k + 1, k + g->W + 1, k + g->W };
+	int have[4], n = 0, i, best = 0;
+	double best_d = INFINITY;
+
+	for (i = 0; i < 4; i++) {
+		have[i] = g->occ[cn[i]] != UINT32_MAX;
+		n += have[i];
+	}
+	if (n < 3)
+		return 0;
+	if (n == 4 && lbl_adjacent(g, cn[0], cn[1]) &&
+	    lbl_adjacent(g, cn[1], cn[2]) && lbl_adjacent(g, cn[2], cn[3]) &&
+	    lbl_adjacent(g, cn[3], cn[0]))
+		return 1;
+	for (i = 0; i < 4; i++) {
+		size_t a = cn[(i + 1) % 4], b = cn[(i + 2) % 4], c = cn[(i + 3) % 4];
+		const surf_point *p, *q;
+		double d;
+
+		if (n == 3 && have[i])
+			continue;
+		if (!lbl_adjacent(g, a, b) || !lbl_adjacent(g, b, c) ||
+		    !lbl_adjacent(g, c, a))
+			continue;
+		p = &pts[g->occ[a]];
+		q = &pts[g->occ[c]];
+		d = (p->x - q->x) * (p->x - q->x) + (p->y - q->y) * (p->y - q->y) +
+		    (p->z - q->z) * (p->z - q->z);
+		if (!best || d < best_d) {
+			best = 2 + i;
+			best_d = d;
+		}
+	}
+	return best;
+}
+
+/* The corners of cell k's part `code` (lbl_cell), counter-clockwise. */
+static int lbl_cell_corners(const lbl_grid *g, size_t k, int code,
+			    size_t have[4])
+{
+	size_t cn[4] = { k, k + 1, k + g->W + 1, k + g->W };
+	int i, n = 0;
+
+	if (!code)
+		return 0;
+	for (i = 0; i < 4; i++)
+		if (code != 2 + i && g->occ[cn[i]] != UINT32_MAX)
+			have[n++] = cn[i];
+	return n;
+}
+
+static size_t uf_find(size_t *par, size_t a)
+{
+	while (par[a] != a) {
+		par[a] = par[par[a]];
+		a = par[a];
+	}
+	return a;
+}
+
+static void uf_join(size_t *par, size_t a, size_t b)
+{
+	a = uf_find(par, a);
+	b = uf_find(par, b);
+	if (a != b)
+		par[a < b ? b : a] = a < b ? a : b;
+}
+
 int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 			      size_t n_pts, uint32_t *out, size_t cap,
 			      size_t *n_out)
 {
+	return surf_boundary_from_labels_ex(pts, labels, n_pts, NULL, out, cap,
+					    n_out, NULL);
+}
+
+int surf_boundary_from_labels_ex(const surf_point *pts, const int32_t *labels,
+				 size_t n_pts, const surf_labels_opts *opts,
+				 uint32_t *out, size_t cap, size_t *n_out,
+				 surf_labels_report *report)
+{
 	int32_t rmin = INT32_MAX, rmax = -1, cmin = INT32_MAX, cmax = -1;
 	uint32_t *occ = NULL;
 	unsigned char *cnt = NULL; /* per vertex and direction: cell edges */
+	unsigned char *cell = NULL, *inpoly = NULL;
+	size_t *par = NULL, *csize = NULL;
 	int32_t *vr = NULL, *vc = NULL;
-	size_t W, H, k, n_lab = 0, m = 0, guard;
+	size_t W, H, k, n_lab = 0, m = 0, guard, root = 0;
 	long sr = -1, sc = -1;
 	int rc, sd = -1;
+	double factor = SURF_LABELS_JUMP_FACTOR;
+	surf_labels_report rep_local, *rep = report ? report : &rep_local;
+	lbl_grid g = { 0 };
+	bnd_slabs sl;
 
+	memset(rep, 0, sizeof(*rep));
+	if (opts && opts->jump_factor != 0)
+		factor = opts->jump_factor;
 	*n_out = 0;
-	if (n_pts > UINT32_MAX - 1)
+	if (n_pts > UINT32_MAX - 1 || !(factor < 0 || factor >= 1))
 		return -EINVAL;
 	for (k = 0; k < n_pts; k++) {
 		int32_t r = labels[2 * k], c = labels[2 * k + 1];
@@ -1639,12 +1877,18 @@ int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 	rc = -ENOMEM;
 	occ = malloc(W * H * sizeof(*occ));
 	cnt = calloc(W * H * 8, 1);
+	cell = calloc(W * H, 1);
+	par = malloc(W * H * sizeof(*par));
+	csize = calloc(W * H, sizeof(*csize));
+	g.ok = malloc(W * H * 4);
 	vr = malloc((8 * n_lab + 8) * sizeof(*vr));
 	vc = malloc((8 * n_lab + 8) * sizeof(*vc));
-	if (!occ || !cnt || !vr || !vc)
+	if (!occ || !cnt || !cell || !par || !csize || !g.ok || !vr || !vc)
 		goto out;
-	for (k = 0; k < W * H; k++)
+	for (k = 0; k < W * H; k++) {
 		occ[k] = UINT32_MAX;
+		par[k] = k;
+	}
 	for (k = 0; k < n_pts; k++) {
 		int32_t r = labels[2 * k], c = labels[2 * k + 1];
 		size_t v;
@@ -1657,18 +1901,43 @@ int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 			goto out;
 		occ[v] = (uint32_t)k;
 	}
-	/* cell edges, counter-clockwise in (col, row) */
+	g.W = W;
+	g.H = H;
+	g.occ = occ;
+	rc = lbl_jumps(&g, pts, factor, rep);
+	if (rc < 0)
+		goto out;
+	/* the region's cells; their corners joined into connected pieces */
 	for (k = 0; k + W + 1 < W * H; k++) {
-		size_t corner[4] = { k, k + 1, k + W + 1, k + W };
 		size_t have[4];
-		int n = 0, i;
+		int n, i;
 
 		if (k % W == W - 1)
 			continue;
-		for (i = 0; i < 4; i++)
-			if (occ[corner[i]] != UINT32_MAX)
-				have[n++] = corner[i];
-		if (n < 3)
+		cell[k] = (unsigned char)lbl_cell(&g, pts, k);
+		n = lbl_cell_corners(&g, k, cell[k], have);
+		for (i = 1; i < n; i++)
+			uf_join(par, have[0], have[i]);
+	}
+	for (k = 0; k < W * H; k++)
+		if (occ[k] != UINT32_MAX)
+			csize[uf_find(par, k)]++;
+	/* the largest piece (most points in a cell) is the subject */
+	for (k = 0; k < W * H; k++)
+		if (csize[k] > 1 && (csize[k] > csize[root] || csize[root] < 2))
+			root = k;
+	for (k = 0; k < W * H; k++)
+		if (csize[k] > 1 && k != root)
+			rep->n_pieces_dropped++;
+	/* cell edges of the largest piece, counter-clockwise in (col, row) */
+	for (k = 0; k + W + 1 < W * H; k++) {
+		size_t have[4];
+		int n, i;
+
+		if (k % W == W - 1)
+			continue;
+		n = lbl_cell_corners(&g, k, cell[k], have);
+		if (!n || uf_find(par, have[0]) != root)
 			continue;
 		for (i = 0; i < n; i++) {
 			size_t a = have[i], b = have[(i + 1) % n];
@@ -1779,11 +2048,34 @@ int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 			reverse(out, 0, m - 1);
 	}
 	rc = surf_boundary_check(pts, n_pts, out, m, NULL, NULL);
-	if (rc == 0)
-		*n_out = m;
+	if (rc < 0)
+		goto out;
+	/* labelled points the polygon leaves out (the pieces cut off) */
+	rc = -ENOMEM;
+	inpoly = calloc(n_pts, 1);
+	if (!inpoly)
+		goto out;
+	for (k = 0; k < m; k++)
+		inpoly[out[k]] = 1;
+	if (slabs_build(&sl, pts, out, m) < 0) {
+		slabs_free(&sl);
+		goto out;
+	}
+	for (k = 0; k < n_pts; k++)
+		if (labels[2 * k] >= 0 && !inpoly[k] &&
+		    slabs_classify(&sl, pts, out, m, (uint32_t)k) < 0)
+			rep->n_left_out++;
+	slabs_free(&sl);
+	*n_out = m;
+	rc = 0;
 out:
 	free(occ);
 	free(cnt);
+	free(cell);
+	free(par);
+	free(csize);
+	free(g.ok);
+	free(inpoly);
 	free(vr);
 	free(vc);
 	return rc;

@@ -203,18 +203,56 @@ int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 			   surf_boundary_report *report);
 
 /*
+ * Depth jumps: two lattice neighbours (4-neighbours and diagonals) count as
+ * adjacent only if their 3-D distance is at most this factor times the
+ * median 3-D distance of the neighbouring pairs of the same direction in
+ * the 5 x 5 labels around them. Measured on the simulated capture
+ * adolescent-normal: pairs on the body, steep flanks and the gluteal
+ * cleft included, reach 2.35 times their local median; the depth jumps
+ * between an arm and the trunk 2.6-4.5 (a 60 mm jump at 10 mm spacing: 6).
+ */
+#define SURF_LABELS_JUMP_FACTOR 2.5
+
+typedef struct surf_labels_opts {
+	/* 0 = SURF_LABELS_JUMP_FACTOR; < 0 = no 3-D test (label adjacency
+	 * only); otherwise at least 1. */
+	double jump_factor;
+} surf_labels_opts;
+
+typedef struct surf_labels_report {
+	double spacing;          /* median 3-D distance of 4-neighbour pairs */
+	size_t n_cut;            /* neighbour pairs cut as depth jumps */
+	size_t n_pieces_dropped; /* connected pieces other than the largest */
+	size_t n_left_out;       /* labelled points strictly outside the
+				  * polygon (cut-off pieces, loops dropped) */
+} surf_labels_report;
+
+/*
  * The boundary from projector labels: the outer contour of the labelled
  * lattice. labels[2*i], labels[2*i+1] = row, col of point i (-1 = none).
- * The region is the union of the lattice cells with at least three
- * labelled corners (a square, or the triangle of the three); the result is
- * its outer contour, so holes inside do not matter and concave sides are
- * followed exactly. Where two parts of the region touch at one dot only,
- * the smaller part is left out (so the polygon stays simple).
+ * The region is the union of the lattice cells whose labelled corners are
+ * adjacent in 3-D (see SURF_LABELS_JUMP_FACTOR): a square with four
+ * labelled corners and four adjacent sides, else a triangle of three
+ * corners with three adjacent sides (of two, the one with the shorter
+ * diagonal). So the contour follows depth discontinuities (an arm hanging
+ * in front of the trunk) as well as missing dots. Of the connected pieces
+ * of the region the largest (in points) is the subject; the others are
+ * left outside the polygon and counted in the report. The result is the
+ * outer contour of that piece, so holes inside do not matter and concave
+ * sides are followed exactly. Where two parts of the region touch at one
+ * dot only, the smaller part is left out (so the polygon stays simple).
+ * `opts` and `report` may be NULL; surf_boundary_from_labels is the same
+ * with both NULL.
  * Errors: SURF_E_TOO_FEW, SURF_E_COLLINEAR (no cell with three labelled
- * corners), SURF_E_DUPLICATE (two points with one label), SURF_E_INDEX
- * (a label out of 0..1000000), SURF_E_BOUNDARY (the contour crosses itself
- * in x-y), SURF_E_CAPACITY, -ENOMEM.
+ * adjacent corners), SURF_E_DUPLICATE (two points with one label),
+ * SURF_E_INDEX (a label out of 0..1000000), SURF_E_BOUNDARY (the contour
+ * crosses itself in x-y), SURF_E_CAPACITY, -EINVAL (a jump_factor in
+ * (0, 1)), -ENOMEM.
  */
+int surf_boundary_from_labels_ex(const surf_point *pts, const int32_t *labels,
+				 size_t n_pts, const surf_labels_opts *opts,
+				 uint32_t *out, size_t cap, size_t *n_out,
+				 surf_labels_report *report);
 int surf_boundary_from_labels(const surf_point *pts, const int32_t *labels,
 			      size_t n_pts, uint32_t *out, size_t cap,
 			      size_t *n_out);

@@ -6,7 +6,8 @@ target_link_libraries(test_surface_boundary PRIVATE surface m)
 foreach(case rect notch notch_narrow notch_thesis_only waist arms back
     fig3_17_coarse fig3_17_fine fig3_19 fig3_20 fig3_22
     random_lattices random_uniform deleted errors
-    labels_rect labels_concave labels_holes labels_dup labels_two_parts)
+    labels_rect labels_concave labels_holes labels_dup labels_two_parts
+    labels_jump_arm labels_jump_fragment)
   add_test(NAME surface.boundary.${case} COMMAND test_surface_boundary ${case})
 endforeach()
 add_test(NAME surface.boundary.fixture_back

@@ -26,12 +26,13 @@ static void bench(const char *name, const surf_point *p, const int32_t *lab,
 	uint32_t *idx = malloc(n * sizeof(*idx));
 	int reps = n > 50000 ? 3 : n > 5000 ? 10 : 50, m;
 
-	for (m = 0; m < 3; m++) {
+	for (m = 0; m < 4; m++) {
 		double best = INFINITY;
 		size_t h = 0;
 		int k, rc = 0;
+		surf_labels_report rep = { 0 };
 
-		if (m == 2 && !lab)
+		if (m >= 2 && !lab)
 			break;
 		for (k = 0; k < reps; k++) {
 			surf_boundary_opts o = { .thesis_only = m == 1 };
@@ -39,13 +40,22 @@ static void bench(const char *name, const surf_point *p, const int32_t *lab,
 
 			if (m < 2)
 				rc = surf_boundary_generate(p, n, NULL, 0, &o, idx, n, &h, NULL);
-			else
-				rc = surf_boundary_from_labels(p, lab, n, idx, n, &h);
+			else {
+				surf_labels_opts lo = { m == 2 ? 0 : -1 };
+
+				rc = surf_boundary_from_labels_ex(p, lab, n, &lo, idx, n,
+								  &h, &rep);
+			}
 			best = fmin(best, now_ms() - t0);
 		}
-		printf("%-22s %8zu  %-24s %6zu  %9.3f%s\n", name, n,
-		       m == 0 ? "thesis + tracing" : m == 1 ? "thesis only" : "labels' contour",
+		printf("%-22s %8zu  %-24s %6zu  %9.3f%s", name, n,
+		       m == 0 ? "thesis + tracing" : m == 1 ? "thesis only" :
+		       m == 2 ? "labels' contour" : "labels, no 3-D test",
 		       h, best, rc ? "  (failed)" : "");
+		if (m == 2)
+			printf("  (%zu pairs cut, %zu points left out)", rep.n_cut,
+			       rep.n_left_out);
+		printf("\n");
 	}
 	free(idx);
 }

@@ -575,6 +575,177 @@ static int run_labels_case(const char *name)
 	return 0;
 }
 
+/* ------------------------------------------ depth jumps in the lattice */
+
+/*
+ * A 40 x 30 lattice, 10 mm spacing, on a curved back (z = -1300 +
+ * 0.002 x^2: the back's own slope stretches the spacing gradually, by up to
+ * 1.4 times at the sides). Columns 24..29 are an "arm" whose depth is
+ * JUMP_MM in front of the torso (columns 0..23) beside it, with adjacent
+ * labels. In `labels_jump_arm` the arm joins the torso at the "shoulder":
+ * from row 28 its offset falls by 10 mm a row to 0 at row 34 and above;
+ * in `labels_jump_fragment` it is JUMP_MM on every row (a fragment joined
+ * to nothing).
+ */
+#define JUMP_MM 60.0
+#define JUMP_ROWS 40
+#define JUMP_COLS 30
+#define JUMP_ARM 24 /* first arm column */
+
+static double jump_offset(int r, int shoulder)
+{
+	if (!shoulder || r <= 28)
+		return JUMP_MM;
+	return r >= 34 ? 0 : JUMP_MM - 10.0 * (r - 28);
+}
+
+/* Do points a and b lie on either side of the seam where it is a jump
+ * (offset >= 40 mm at both rows)? */
+static int jump_across(const lat *l, uint32_t a, uint32_t b, int shoulder)
+{
+	int ca = l->labels[2 * a + 1], cb = l->labels[2 * b + 1];
+	int ra = l->labels[2 * a], rb = l->labels[2 * b];
+
+	if ((ca < JUMP_ARM) == (cb < JUMP_ARM))
+		return 0;
+	return jump_offset(ra, shoulder) >= 40 && jump_offset(rb, shoulder) >= 40;
+}
+
+/* Boundary segments and triangles of the constrained McLain across the
+ * jump, for the boundary from labels with the given jump factor. */
+static void jump_run(const char *name, lat *l, int shoulder, double factor,
+		     size_t *seg_across, size_t *tri_across,
+		     surf_labels_report *rep, uint32_t *idx, size_t *h)
+{
+	surf_labels_opts o = { factor };
+	surf_mclain_opts mo = { 0 };
+	surf_mclain *m = NULL;
+	surf_tri *t;
+	size_t nt = 0, k;
+	int rc;
+
+	*seg_across = *tri_across = 0;
+	rc = surf_boundary_from_labels_ex(l->pts, l->labels, l->n, &o, idx, l->n,
+					  h, rep);
+	CHECK(rc == 0, "%s: %s", name, surf_strerror(rc));
+	if (rc)
+		return;
+	for (k = 0; k < *h; k++)
+		*seg_across += jump_across(l, idx[k], idx[(k + 1) % *h], shoulder);
+	t = malloc(surf_mclain_bound(l->n) * sizeof(*t));
+	CHECK(t && surf_mclain_new(l->n, &m) == 0, "%s: mclain_new", name);
+	mo.boundary = idx;
+	mo.n_boundary = *h;
+	rc = surf_mclain_run(m, l->pts, l->n, &mo, t, surf_mclain_bound(l->n), &nt,
+			     NULL);
+	CHECK(rc == 0, "%s: mclain: %s", name, surf_strerror(rc));
+	for (k = 0; rc == 0 && k < nt; k++) {
+		const uint32_t *v = t[k].v;
+
+		*tri_across += jump_across(l, v[0], v[1], shoulder) ||
+			       jump_across(l, v[1], v[2], shoulder) ||
+			       jump_across(l, v[2], v[0], shoulder);
+	}
+	surf_mclain_free(m);
+	free(t);
+}
+
+static int run_jump_case(const char *name)
+{
+	int shoulder, r;
+	lat l;
+	uint32_t *idx;
+	size_t h = 0, k, seg, tri, seg0, tri0, n_arm = 0;
+	surf_labels_report rep, rep0;
+
+	if (!strcmp(name, "labels_jump_arm"))
+		shoulder = 1;
+	else if (!strcmp(name, "labels_jump_fragment"))
+		shoulder = 0;
+	else
+		return -1;
+	lat_new(&l, JUMP_ROWS, JUMP_COLS);
+	lat_fill(&l, 0, 0, JUMP_ROWS - 1, JUMP_COLS - 1, 1);
+	l.sx = l.sy = 10;
+	l.warp = 0.4;
+	l.jitter = 0.05;
+	lat_build(&l);
+	for (k = 0; k < l.n; k++) {
+		surf_point *p = &l.pts[k];
+
+		p->z = -1300 + 0.002 * (p->x - 120) * (p->x - 120);
+		if (l.labels[2 * k + 1] >= JUMP_ARM) {
+			p->z += jump_offset(l.labels[2 * k], shoulder);
+			n_arm++;
+		}
+	}
+	idx = malloc(l.n * sizeof(*idx));
+	/* label adjacency only (the old contour): the jump is bridged */
+	jump_run(name, &l, shoulder, -1, &seg0, &tri0, &rep0, idx, &h);
+	CHECK(rep0.n_cut == 0 && rep0.n_left_out == 0 && tri0 > 0,
+	      "%s: without the 3-D test: %zu cut, %zu left out, %zu segments, "
+	      "%zu triangles across", name, rep0.n_cut, rep0.n_left_out, seg0, tri0);
+	jump_run(name, &l, shoulder, 0, &seg, &tri, &rep, idx, &h);
+	CHECK(seg == 0 && tri == 0, "%s: %zu segments, %zu triangles across the jump",
+	      name, seg, tri);
+	CHECK(fabs(rep.spacing - 10) < 1.5, "%s: spacing %g", name, rep.spacing);
+	/* only seam pairs are cut (the back's slope is not a jump): the
+	 * fragment's 40 horizontal and 2 x 39 diagonal ones; the arm's on
+	 * rows 0..29 at least and 0..31 at most (offset 30 mm, the first
+	 * above 2.5 x spacing) */
+	CHECK(shoulder ? rep.n_cut >= 30 + 2 * 29 && rep.n_cut <= 32 + 2 * 32 :
+			 rep.n_cut == 40 + 2 * 39,
+	      "%s: %zu pairs cut", name, rep.n_cut);
+	if (h) {
+		size_t in_torso = 0, in_arm = 0, out_arm = 0;
+
+		CHECK(surf_boundary_check(l.pts, l.n, idx, h, NULL, NULL) == 0,
+		      "%s: not a simple CCW polygon", name);
+		for (k = 0; k < l.n; k++) {
+			int side = poly_side(l.pts, idx, h, l.pts[k].x, l.pts[k].y);
+
+			if (l.labels[2 * k + 1] < JUMP_ARM)
+				in_torso += side >= 0;
+			else if (side >= 0)
+				in_arm++;
+			else
+				out_arm++;
+		}
+		CHECK(in_torso == l.n - n_arm, "%s: %zu of %zu torso points inside",
+		      name, in_torso, l.n - n_arm);
+		if (shoulder) {
+			/* the arm is kept; the polygon goes into the gap up
+			 * to where the seam becomes continuous */
+			CHECK(in_arm == n_arm && rep.n_left_out == 0 &&
+			      rep.n_pieces_dropped == 0,
+			      "%s: %zu of %zu arm points inside, %zu left out", name,
+			      in_arm, n_arm, rep.n_left_out);
+			for (r = 0; r <= 30; r++) {
+				double x0, y0, x1, y1;
+
+				lat_pos(&l, r, JUMP_ARM - 1, &x0, &y0);
+				lat_pos(&l, r, JUMP_ARM, &x1, &y1);
+				CHECK(poly_side(l.pts, idx, h, (x0 + x1) / 2,
+						(y0 + y1) / 2) < 0,
+				      "%s: row %d: the gap is inside", name, r);
+			}
+		} else {
+			CHECK(out_arm == n_arm && rep.n_left_out == n_arm &&
+			      rep.n_pieces_dropped == 1,
+			      "%s: %zu of %zu arm points outside, report %zu "
+			      "left out, %zu pieces dropped", name, out_arm, n_arm,
+			      rep.n_left_out, rep.n_pieces_dropped);
+		}
+		printf("%s: %zu points, %zu pairs cut, %zu left out, %zu vertices; "
+		       "without the 3-D test %zu segments and %zu triangles "
+		       "across the jump, now %zu and %zu\n",
+		       name, l.n, rep.n_cut, rep.n_left_out, h, seg0, tri0, seg, tri);
+	}
+	free(idx);
+	lat_free(&l);
+	return 0;
+}
+
 /* ------------------------------------------------- the committed back */
 
 static int run_fixture_case(const char *name, const char *path)
@@ -640,7 +811,7 @@ int main(int argc, char **argv)
 	}
 	if (run_lattice_case(argv[1]) < 0 && run_figure_case(argv[1]) < 0 &&
 	    run_random_case(argv[1]) < 0 && run_misc_case(argv[1]) < 0 &&
-	    run_labels_case(argv[1]) < 0 &&
+	    run_labels_case(argv[1]) < 0 && run_jump_case(argv[1]) < 0 &&
 	    run_fixture_case(argv[1], argc > 2 ? argv[2] : NULL) < 0) {
 		fprintf(stderr, "unknown case %s\n", argv[1]);
 		return 2;
