@@ -88,6 +88,8 @@ struct surf_mclain {
 	 * inside a tile): neighbours in the plane stay near in memory, which
 	 * keeps a growing front within few pages. tshift 0: plain rows. */
 	int tshift, tx;
+	/* cell (ci, cj) is colidx[ci] + rowidx[cj] (gx and gy entries) */
+	uint32_t *colidx, *rowidx;
 	size_t n_cells;   /* including the tiles' padding */
 	size_t cells_cap; /* cstart and seg_start entries allocated */
 
@@ -265,10 +267,7 @@ static inline int cell_y(const surf_mclain *m, double y)
  */
 static inline size_t cell_index(const surf_mclain *m, int ci, int cj)
 {
-	int t = m->tshift, mk = (1 << t) - 1;
-
-	return ((((size_t)(cj >> t) * m->tx + (size_t)(ci >> t)) << (2 * t)) |
-		((size_t)(cj & mk) << t) | (size_t)(ci & mk));
+	return (size_t)m->colidx[ci] + m->rowidx[cj];
 }
 
 static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
@@ -318,6 +317,19 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 		if (m->n_cells + 1 <= m->cells_cap || m->tshift == 0)
 			break;
 		m->tshift = 0;
+	}
+	/* the tile layout as two tables (the search's inner loops then only
+	 * add): the column's part and the row's part of the index */
+	{
+		int t = m->tshift, mk = (1 << t) - 1;
+
+		for (int i = 0; i < m->gx; i++)
+			m->colidx[i] = (uint32_t)(((size_t)(i >> t) << (2 * t)) |
+						  (size_t)(i & mk));
+		for (int j = 0; j < m->gy; j++)
+			m->rowidx[j] = (uint32_t)((((size_t)(j >> t) * m->tx)
+						   << (2 * t)) |
+						  ((size_t)(j & mk) << t));
 	}
 }
 
@@ -1337,6 +1349,8 @@ void surf_mclain_free(surf_mclain *m)
 	free(m->status);
 	free(m->ties);
 	free(m->cstart);
+	free(m->colidx);
+	free(m->rowidx);
 	free(m->queue);
 	free(m->table);
 	free(m->poly);
@@ -1379,6 +1393,9 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->ties = malloc(n * sizeof(*m->ties));
 	m->cells_cap = 2 * n + 256;
 	m->cstart = malloc(m->cells_cap * sizeof(*m->cstart));
+	/* gx, gy <= max(1, n / 2) cells */
+	m->colidx = malloc(n * sizeof(*m->colidx));
+	m->rowidx = malloc(n * sizeof(*m->rowidx));
 	m->queue = malloc(m->q_cap * sizeof(*m->queue));
 	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
 	m->poly = malloc((n + 1) * sizeof(*m->poly));
@@ -1389,7 +1406,8 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->seg_stamp = malloc((n + 1) * sizeof(*m->seg_stamp));
 	m->onseg = malloc(n * sizeof(*m->onseg));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
-	    !m->xy || !m->status || !m->ties || !m->cstart || !m->queue ||
+	    !m->xy || !m->status || !m->ties || !m->cstart || !m->colidx ||
+	    !m->rowidx || !m->queue ||
 	    !m->table || !m->poly || !m->poly2 || !m->inv || !m->segxy ||
 	    !m->seg_start || !m->seg_stamp || !m->onseg) {
 		surf_mclain_free(m);
