@@ -27,6 +27,17 @@
  *     never with a new segment through empty space, so it smooths the
  *     jagged runs and leaves real concavities alone.
  * Every decision of side and crossing uses the exact predicates.
+ *
+ * The boundary from labels (beyond the thesis): the outer contour of the
+ * labelled lattice's cells, where two label neighbours count as adjacent
+ * only if their 3-D distance is at most SURF_LABELS_JUMP_FACTOR (2.5) times
+ * the median of the same direction's pairs in the 5 x 5 labels around
+ * them. On the fixture scans the body's own pairs (slopes, flanks at
+ * grazing incidence, the gluteal cleft) reach 2.35 times that median, the
+ * jumps between an arm and the trunk 2.6-4.5, so the contour follows the
+ * depth discontinuity into the gap beside the arm. The largest connected
+ * piece of cells is the subject; other pieces are left outside and
+ * counted (surf_labels_report).
  */
 #include "surface/surface.h"
 
