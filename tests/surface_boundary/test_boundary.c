@@ -680,6 +680,13 @@ static int run_jump_case(const char *name)
 		}
 	}
 	idx = malloc(l.n * sizeof(*idx));
+	{
+		surf_labels_opts bad = { 0.5 };
+
+		CHECK(surf_boundary_from_labels_ex(l.pts, l.labels, l.n, &bad, idx,
+						   l.n, &h, NULL) == -EINVAL,
+		      "%s: jump factor 0.5 accepted", name);
+	}
 	/* label adjacency only (the old contour): the jump is bridged */
 	jump_run(name, &l, shoulder, -1, &seg0, &tri0, &rep0, idx, &h);
 	CHECK(rep0.n_cut == 0 && rep0.n_left_out == 0 && tri0 > 0,
