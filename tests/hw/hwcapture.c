@@ -148,7 +148,7 @@ static int vproj(const char *dev, const char *value_path, int w, int h, int peri
 	}
 	if (fd < 0 || !amb || !dots) {
 		fprintf(stderr, "vproj: open %s: %s\n", dev, strerror(errno));
-		return 1;
+		goto fail;
 	}
 	for (int y = 0; synthetic && y < h; y++)
 		for (int x = 0; x < w; x++) {
@@ -163,7 +163,7 @@ static int vproj(const char *dev, const char *value_path, int w, int h, int peri
 	f.fmt.pix.sizeimage = (unsigned)(w * h);
 	if (ioctl(fd, VIDIOC_S_FMT, &f) < 0) {
 		fprintf(stderr, "vproj: %s: VIDIOC_S_FMT: %s\n", dev, strerror(errno));
-		return 1;
+		goto fail;
 	}
 	parm.parm.output.timeperframe.numerator = (unsigned)period_ms;
 	parm.parm.output.timeperframe.denominator = 1000;
@@ -178,7 +178,7 @@ static int vproj(const char *dev, const char *value_path, int w, int h, int peri
 			goto next_frame;
 		if (write(fd, on ? dots : amb, (size_t)w * h) != (ssize_t)(w * h)) {
 			fprintf(stderr, "vproj: write %s: %s\n", dev, strerror(errno));
-			return 1;
+			goto fail;
 		}
 next_frame:
 		next.tv_nsec += (long)period_ms * 1000000;
@@ -188,6 +188,12 @@ next_frame:
 		}
 		clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
 	}
+fail:
+	if (fd >= 0)
+		close(fd);
+	free(amb);
+	free(dots);
+	return 1;
 }
 
 /* ---- seq: the acquisition sequence on v4l2loopback + gpio-sim ---- */
@@ -684,8 +690,11 @@ int main(int argc, char **argv)
 			return 2;
 		amb = read_raw(argv[4], (size_t)w * h);
 		dots = read_raw(argv[5], (size_t)w * h);
-		if (!amb || !dots)
+		if (!amb || !dots) {
+			free(amb);
+			free(dots);
 			return 1;
+		}
 		return vproj(argv[2], argv[3], w, h, atoi(argv[8]), amb, dots);
 	}
 	if (argc == 8 && !strcmp(argv[1], "stall"))
