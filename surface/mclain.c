@@ -463,9 +463,16 @@ static box halfplane_box(const surf_mclain *m, const double *pu,
  * the absolute rounding of large coordinates). Returns 0 when the triple is
  * too ill-conditioned to bound.
  */
-static int circle_of(const double *pu, const double *pv, const double *pp,
-		     double orient, double *ccx, double *ccy, double *cr,
-		     double *cm)
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+static ALWAYS_INLINE int circle_of(const double *pu, const double *pv,
+				   const double *pp, double orient,
+				   double *ccx, double *ccy, double *cr,
+				   double *cm)
 {
 	double d1x = pv[0] - pu[0], d1y = pv[1] - pu[1];
 	double d2x = pp[0] - pu[0], d2y = pp[1] - pu[1];
@@ -541,13 +548,6 @@ typedef struct search {
 	double ccx, ccy, cr, cm;
 	double rout2, rin2; /* surely outside beyond, surely inside within */
 } search;
-
-
-#if defined(__GNUC__)
-#define ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define ALWAYS_INLINE inline
-#endif
 
 static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
@@ -652,6 +652,7 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	s.best_orient = 0.0;
 	s.n_ties = 0;
 	s.has_circ = 0;
+	s.ccx = s.ccy = s.cr = s.cm = s.rout2 = s.rin2 = 0.0;
 	s.dx = s.pv[0] - s.pu[0];
 	s.dy = s.pv[1] - s.pu[1];
 	/* the corner of cell (ci, cj) furthest to the left of u->v, on the
@@ -1258,14 +1259,24 @@ static int seed_lines(surf_mclain *m, size_t n, uint64_t *next)
 			p1 = k;
 		}
 	}
-	/* P2: its nearest neighbour, exactly (so P1-P2 is a Delaunay edge). */
+	/* P2: its nearest neighbour, exactly (so P1-P2 is a Delaunay edge).
+	 * The float distance (relative error < 4 u, coordinates bounded so
+	 * nothing overflows) settles every point clearly further than the
+	 * best so far; the rest go to the exact comparison. */
+	best = INFINITY;
 	for (uint32_t k = 0; k < n; k++) {
-		if (k == p1)
+		double dx = m->xy[2 * k] - m->xy[2 * (size_t)p1];
+		double dy = m->xy[2 * k + 1] - m->xy[2 * (size_t)p1 + 1];
+		double d = dx * dx + dy * dy;
+
+		if (k == p1 || d > best * (1.0 + 0x1p-40) + 0x1p-1000)
 			continue;
 		if (p2 == SURF_NONE ||
 		    surf_cmp_dist(m->xy + 2 * (size_t)p1, m->xy + 2 * (size_t)k,
-				  m->xy + 2 * (size_t)p2) < 0)
+				  m->xy + 2 * (size_t)p2) < 0) {
 			p2 = k;
+			best = d;
+		}
 	}
 	m->status[p1] = ST_CONN;
 	m->status[p2] = ST_CONN;
