@@ -253,7 +253,7 @@ static void dot_cands(rec_session *s, size_t i)
 				double ex = gc - pc, ey = gr - pr;
 				double L2 = ex * ex + ey * ey, t, dx, dy;
 				size_t l = (size_t)r * s->cols + q;
-				double depth, miss;
+				double depth = 0, miss;
 
 				t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
 				t = t < 0 ? 0 : t > 1 ? 1 : t;
@@ -490,7 +490,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 					s->dots[j].status = REC_DOT_UNLABELLED;
 				cd = cand_find(s, (size_t)j, (int32_t)ln);
 				if (!cd) {
-					double depth, miss = tri(s, (size_t)j, ln, &depth, NULL);
+					double depth = 0, miss = tri(s, (size_t)j, ln, &depth, NULL);
 
 					if (miss > s->o.max_miss_mm &&
 					    fabs(depth - zp) <= s->o.max_step_mm &&
@@ -682,7 +682,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 {
 	const calib_projector *p = &s->st->projector;
 	size_t i, l, m = (size_t)-1, lm, tail, n_lab;
-	double depth, miss;
+	double depth = 0, miss;
 	int pass;
 
 	for (l = 0; l < s->n_labels; l++)
