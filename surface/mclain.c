@@ -38,6 +38,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "surface/internal.h"
 #include "surface/surface.h"
@@ -673,9 +676,9 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	lim.j1 = m->gy - 1;
 	/* centre the rings near where the circle's centre is expected */
 	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]) -
-			       0.4 * (s.pv[1] - s.pu[1]));
+			       0.55 * (s.pv[1] - s.pu[1]));
 	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) +
-			       0.4 * (s.pv[0] - s.pu[0]));
+			       0.55 * (s.pv[0] - s.pu[0]));
 
 	for (int R = 0;; R++) {
 		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
@@ -1375,6 +1378,30 @@ void surf_mclain_free(surf_mclain *m)
 	free(m);
 }
 
+/*
+ * The workspace arrays. Large ones are aligned to 2 MiB and offered to
+ * the kernel as transparent huge pages: the growing front touches them
+ * all over (the line table by point index, the points by tile), and with
+ * 4 KiB pages nearly every access at 1e6 points missed the TLB. free()
+ * releases both kinds.
+ */
+static void *ws_alloc(size_t size)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+	size_t huge = (size_t)2 << 20;
+
+	if (size >= 2 * huge) {
+		size_t r = (size + huge - 1) & ~(huge - 1);
+		void *p = aligned_alloc(huge, r);
+
+		if (p)
+			(void)madvise(p, r, MADV_HUGEPAGE); /* a hint only */
+		return p;
+	}
+#endif
+	return malloc(size);
+}
+
 int surf_mclain_new(size_t max_pts, surf_mclain **out)
 {
 	surf_mclain *m;
@@ -1394,28 +1421,28 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->open_cap = 3 * n + 8;
 	m->tmask = surf_pow2(4 * n + 16) - 1;
 	m->q_cap = 4 * n + 16;
-	m->flag = malloc(n * sizeof(*m->flag));
-	m->dup_of = malloc(n * sizeof(*m->dup_of));
-	m->cellof = malloc(n * sizeof(*m->cellof));
-	m->used = malloc(n * sizeof(*m->used));
-	m->orig = malloc(n * sizeof(*m->orig));
-	m->xy = malloc(2 * n * sizeof(*m->xy));
-	m->status = malloc(n * sizeof(*m->status));
-	m->ties = malloc(n * sizeof(*m->ties));
+	m->flag = ws_alloc(n * sizeof(*m->flag));
+	m->dup_of = ws_alloc(n * sizeof(*m->dup_of));
+	m->cellof = ws_alloc(n * sizeof(*m->cellof));
+	m->used = ws_alloc(n * sizeof(*m->used));
+	m->orig = ws_alloc(n * sizeof(*m->orig));
+	m->xy = ws_alloc(2 * n * sizeof(*m->xy));
+	m->status = ws_alloc(n * sizeof(*m->status));
+	m->ties = ws_alloc(n * sizeof(*m->ties));
 	m->cells_cap = 2 * n + 256;
-	m->cstart = malloc(m->cells_cap * sizeof(*m->cstart));
+	m->cstart = ws_alloc(m->cells_cap * sizeof(*m->cstart));
 	/* gx, gy <= max(1, n / 2) cells */
-	m->colidx = malloc(n * sizeof(*m->colidx));
-	m->rowidx = malloc(n * sizeof(*m->rowidx));
-	m->queue = malloc(m->q_cap * sizeof(*m->queue));
-	m->table = malloc((m->tmask + 1) * sizeof(*m->table));
-	m->poly = malloc((n + 1) * sizeof(*m->poly));
-	m->poly2 = malloc((n + 1) * sizeof(*m->poly2));
-	m->inv = malloc(n * sizeof(*m->inv));
-	m->segxy = malloc(4 * (n + 1) * sizeof(*m->segxy));
-	m->seg_start = malloc(m->cells_cap * sizeof(*m->seg_start));
-	m->seg_stamp = malloc((n + 1) * sizeof(*m->seg_stamp));
-	m->onseg = malloc(n * sizeof(*m->onseg));
+	m->colidx = ws_alloc(n * sizeof(*m->colidx));
+	m->rowidx = ws_alloc(n * sizeof(*m->rowidx));
+	m->queue = ws_alloc(m->q_cap * sizeof(*m->queue));
+	m->table = ws_alloc((m->tmask + 1) * sizeof(*m->table));
+	m->poly = ws_alloc((n + 1) * sizeof(*m->poly));
+	m->poly2 = ws_alloc((n + 1) * sizeof(*m->poly2));
+	m->inv = ws_alloc(n * sizeof(*m->inv));
+	m->segxy = ws_alloc(4 * (n + 1) * sizeof(*m->segxy));
+	m->seg_start = ws_alloc(m->cells_cap * sizeof(*m->seg_start));
+	m->seg_stamp = ws_alloc((n + 1) * sizeof(*m->seg_stamp));
+	m->onseg = ws_alloc(n * sizeof(*m->onseg));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
 	    !m->xy || !m->status || !m->ties || !m->cstart || !m->colidx ||
 	    !m->rowidx || !m->queue ||
