@@ -277,16 +277,22 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 {
 	double w, h, cells;
 
-	m->x0 = m->x1 = pts[m->used[0]].x;
-	m->y0 = m->y1 = pts[m->used[0]].y;
+	double xl = pts[m->used[0]].x, xh = xl;
+	double yl = pts[m->used[0]].y, yh = yl;
+
+	/* the coordinates are finite (checked): plain comparisons */
 	for (size_t k = 1; k < n; k++) {
 		const surf_point *p = &pts[m->used[k]];
 
-		m->x0 = fmin(m->x0, p->x);
-		m->x1 = fmax(m->x1, p->x);
-		m->y0 = fmin(m->y0, p->y);
-		m->y1 = fmax(m->y1, p->y);
+		xl = p->x < xl ? p->x : xl;
+		xh = p->x > xh ? p->x : xh;
+		yl = p->y < yl ? p->y : yl;
+		yh = p->y > yh ? p->y : yh;
 	}
+	m->x0 = xl;
+	m->x1 = xh;
+	m->y0 = yl;
+	m->y1 = yh;
 	w = m->x1 - m->x0;
 	h = m->y1 - m->y0;
 	cells = fmax(1.0, (double)n / 2.0);
