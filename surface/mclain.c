@@ -206,13 +206,15 @@ static void line_delete(surf_mclain *m, size_t s)
 	}
 }
 
-/* List_Pop: the first listed line that is still open, or LINE_EMPTY. */
-static uint64_t line_pop(surf_mclain *m)
+/* List_Pop: the first listed line that is still open (its table slot in
+ * *slot), or LINE_EMPTY. */
+static uint64_t line_pop(surf_mclain *m, size_t *slot)
 {
 	while (m->q_head < m->q_tail) {
 		uint64_t k = m->queue[m->q_head++];
 
-		if (line_find(m, k) != SIZE_MAX)
+		*slot = line_find(m, k);
+		if (*slot != SIZE_MAX)
 			return k;
 	}
 	return LINE_EMPTY;
@@ -1220,8 +1222,13 @@ static void fan_sort(const surf_mclain *m, const double *pu, uint32_t *t,
 	}
 }
 
-/* Writes triangle (a, b, c) (counter-clockwise) and updates the line list. */
-static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c)
+/*
+ * Writes triangle (a, b, c) (counter-clockwise) and updates the line list.
+ * slot_ab: the table slot of the open line a->b when the caller has it
+ * (the line the triangle was found for), else SIZE_MAX.
+ */
+static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c,
+			 size_t slot_ab)
 {
 	int fresh = m->status[c] == ST_NOT_CONN;
 	int ret;
@@ -1235,7 +1242,12 @@ static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c)
 	m->tris[m->n_tris].v[2] = c;
 	m->n_tris++;
 
-	ret = line_toggle(m, a, b, 0);
+	if (slot_ab != SIZE_MAX) {
+		line_delete(m, slot_ab);
+		ret = 0;
+	} else {
+		ret = line_toggle(m, a, b, 0);
+	}
 	if (!ret)
 		ret = line_toggle(m, b, c, fresh);
 	if (!ret)
@@ -1312,11 +1324,13 @@ static int triangulate(surf_mclain *m, size_t n)
 	}
 	while (!ret) {
 		uint32_t u, v, prev;
-		size_t nt;
+		size_t nt, slot = SIZE_MAX;
 
 		/* temp_line: the line the last triangle left open, else List_Pop */
-		if (next == LINE_EMPTY || line_find(m, next) == SIZE_MAX)
-			next = line_pop(m);
+		if (next != LINE_EMPTY)
+			slot = line_find(m, next);
+		if (slot == SIZE_MAX)
+			next = line_pop(m, &slot);
 		if (next == LINE_EMPTY)
 			break;
 		u = (uint32_t)(next >> 32);
@@ -1324,7 +1338,7 @@ static int triangulate(surf_mclain *m, size_t n)
 		nt = find_points(m, u, v);
 		if (nt == 0) {
 			/* No point: u->v is a Boundary line. */
-			line_delete(m, line_find(m, next));
+			line_delete(m, slot);
 			m->bound_lines++;
 			next = LINE_EMPTY;
 			continue;
@@ -1341,7 +1355,9 @@ static int triangulate(surf_mclain *m, size_t n)
 				       m->xy + 2 * (size_t)prev,
 				       m->xy + 2 * (size_t)m->ties[i]))
 				break;
-			ret = emit_triangle(m, u, prev, m->ties[i]);
+			/* the table is untouched since slot was found */
+			ret = emit_triangle(m, u, prev, m->ties[i],
+					    i == 0 ? slot : SIZE_MAX);
 			prev = m->ties[i];
 		}
 		next = m->last_append;
