@@ -297,7 +297,7 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->y1 = yh;
 	w = m->x1 - m->x0;
 	h = m->y1 - m->y0;
-	cells = fmax(1.0, (double)n / 2.0);
+	cells = fmax(1.0, (double)n / 4.0);
 	if (w > 0.0 && h > 0.0 && isfinite(w / h) && isfinite(h / w)) {
 		double gx = ceil(sqrt(cells * w / h));
 
@@ -1453,7 +1453,7 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->ties = ws_alloc(n * sizeof(*m->ties));
 	m->cells_cap = 2 * n + 256;
 	m->cstart = ws_alloc(m->cells_cap * sizeof(*m->cstart));
-	/* gx, gy <= max(1, n / 2) cells */
+	/* gx, gy <= max(1, n / 4) cells */
 	m->colidx = ws_alloc(n * sizeof(*m->colidx));
 	m->rowidx = ws_alloc(n * sizeof(*m->rowidx));
 	m->queue = ws_alloc(m->q_cap * sizeof(*m->queue));
