@@ -300,6 +300,11 @@ int calib_camera_result_format(const calib_camera_result *res,
 typedef struct calib_capture_desc {
 	int width, height, bit_depth;
 	calib_board board;
+	/*
+	 * The chessboard of the camera-only views (capture.json camera_board)
+	 * if it differs from `board`; cols = 0: those views show `board`.
+	 */
+	calib_board camera_board;
 	double board_size_mm[2];
 	double plain_area_mm[4];     /* x0 y0 x1 y1, board coordinates */
 	int proj_rows, proj_cols;

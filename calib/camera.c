@@ -80,7 +80,31 @@ int calib_camera_estimate(const calib_board *board, size_t n_views,
 			  int flags, calib_camera_result *out, char *err,
 			  size_t err_len)
 {
-	size_t per = (size_t)board->cols * (size_t)board->rows, v;
+	const calib_board **boards;
+	size_t v;
+	int rc;
+
+	memset(out, 0, sizeof(*out));
+	boards = malloc((n_views ? n_views : 1) * sizeof(*boards));
+	if (!boards) {
+		calib_set_err(err, err_len, "out of memory");
+		return -ENOMEM;
+	}
+	for (v = 0; v < n_views; v++)
+		boards[v] = board;
+	rc = calib_camera_estimate_boards(boards, n_views, corners, width, height, flags,
+					  out, err, err_len);
+	free(boards);
+	return rc;
+}
+
+int calib_camera_estimate_boards(const calib_board *const *boards,
+				 size_t n_views, const double *corners,
+				 int width, int height, int flags,
+				 calib_camera_result *out, char *err,
+				 size_t err_len)
+{
+	size_t total = 0, at = 0, v;
 	size_t *counts = NULL;
 	double *obj = NULL, med;
 	int cf = 0, rc;
@@ -90,8 +114,10 @@ int calib_camera_estimate(const calib_board *board, size_t n_views,
 		calib_set_err(err, err_len, "%zu board views: at least 3 needed", n_views);
 		return CALIB_E_DATA;
 	}
+	for (v = 0; v < n_views; v++)
+		total += (size_t)boards[v]->cols * (size_t)boards[v]->rows;
 	counts = malloc(n_views * sizeof(*counts));
-	obj = malloc(n_views * per * 3 * sizeof(double));
+	obj = malloc(total * 3 * sizeof(double));
 	out->view_rms_px = calloc(n_views, sizeof(double));
 	out->rvecs = calloc(3 * n_views, sizeof(double));
 	out->tvecs = calloc(3 * n_views, sizeof(double));
@@ -103,8 +129,9 @@ int calib_camera_estimate(const calib_board *board, size_t n_views,
 		goto err;
 	}
 	for (v = 0; v < n_views; v++) {
-		counts[v] = per;
-		calib_board_points(board, obj + v * per * 3);
+		counts[v] = (size_t)boards[v]->cols * (size_t)boards[v]->rows;
+		calib_board_points(boards[v], obj + at * 3);
+		at += counts[v];
 	}
 	memset(out->camera.K, 0, sizeof(out->camera.K));
 	out->camera.K[0] = 1; /* aspect ratio 1, as OpenCV's sample */

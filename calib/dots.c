@@ -145,12 +145,22 @@ nomem:
 	return -ENOMEM;
 }
 
+const calib_board *calib_obs_board(const calib_capture_desc *desc,
+				   const calib_pose_obs *obs)
+{
+	if (obs->camera_only && desc->camera_board.cols > 0)
+		return &desc->camera_board;
+	return &desc->board;
+}
+
 int calib_pose_measure(const calib_capture_desc *desc,
 		       const struct cvw_image *board,
 		       const struct cvw_image *dots, const char *name,
 		       calib_pose_obs *out, char *err, size_t err_len)
 {
-	size_t per = (size_t)desc->board.cols * (size_t)desc->board.rows;
+	const calib_board *cb = dots || desc->camera_board.cols <= 0 ? &desc->board
+								     : &desc->camera_board;
+	size_t per = (size_t)cb->cols * (size_t)cb->rows;
 	size_t npix, ns = 0, i;
 	float *d = NULL, *s = NULL, med, mad, thr;
 	unsigned *hist = NULL;
@@ -175,7 +185,7 @@ int calib_pose_measure(const calib_capture_desc *desc,
 			calib_set_err(err, err_len, "%s: out of memory", out->name);
 			return -ENOMEM;
 		}
-		rc = calib_board_find(board, &desc->board, out->corners, err, err_len);
+		rc = calib_board_find(board, cb, out->corners, err, err_len);
 		if (rc == 0) {
 			out->found = 1;
 			return 0;

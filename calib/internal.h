@@ -40,6 +40,20 @@ void model_unproject(const double K[9], const double dist[5], double u,
 double calib_median(const double *v, size_t n);
 /* The board's inner corners in board coordinates, 3 per corner, findChessboardCorners order. */
 void calib_board_points(const calib_board *board, double *obj);
+/*
+ * calib_camera_estimate with a board per view (boards[v]); corners holds
+ * 2 * cols * rows doubles of each view's board, the views one after the
+ * other.
+ */
+int calib_camera_estimate_boards(const calib_board *const *boards,
+				 size_t n_views, const double *corners,
+				 int width, int height, int flags,
+				 calib_camera_result *out, char *err,
+				 size_t err_len);
+/* The chessboard of an observation: the capture's camera_board for a
+ * camera-only view when the capture has one, its board otherwise. */
+const calib_board *calib_obs_board(const calib_capture_desc *desc,
+				   const calib_pose_obs *obs);
 
 /* The joint refinement (calib/refine.c). */
 struct ba_dot {
@@ -48,7 +62,7 @@ struct ba_dot {
 	double u, v;       /* measured centroid, distorted px */
 };
 struct ba_problem {
-	const calib_board *board;
+	const calib_board *const *boards; /* per pose: its chessboard */
 	int cam_flags;             /* calib_camera_flag */
 	size_t n_poses;
 	const double *const *corners; /* per pose: 2 * cols * rows, or NULL */

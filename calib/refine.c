@@ -142,16 +142,19 @@ static void dot_xy(const struct ba *b, const double *P, const struct ba_dot *d, 
 static double total_cost(const struct ba *b, const double *P, size_t *n_res)
 {
 	const struct ba_problem *pb = b->pb;
-	size_t per = (size_t)pb->board->cols * (size_t)pb->board->rows, i, k;
+	const calib_board *bd;
+	size_t per, i, k;
 	double cost = 0, r[2], xb[2];
 
 	*n_res = 0;
 	for (i = 0; i < pb->n_poses; i++) {
 		if (!pb->corners[i])
 			continue;
+		bd = pb->boards[i];
+		per = (size_t)bd->cols * (size_t)bd->rows;
 		for (k = 0; k < per; k++) {
-			xb[0] = (double)(k % (size_t)pb->board->cols) * pb->board->square_mm;
-			xb[1] = (double)(k / (size_t)pb->board->cols) * pb->board->square_mm;
+			xb[0] = (double)(k % (size_t)bd->cols) * bd->square_mm;
+			xb[1] = (double)(k / (size_t)bd->cols) * bd->square_mm;
 			corner_resid(b, P, i, xb, pb->corners[i] + 2 * k, r);
 			cost += r[0] * r[0] + r[1] * r[1];
 			(*n_res)++;
@@ -222,7 +225,8 @@ static int cholesky_solve(size_t N, double *A, double *b)
 static void build_normal(const struct ba *b, double *P, double *JtJ, double *Jtr)
 {
 	const struct ba_problem *pb = b->pb;
-	size_t N = b->n, per = (size_t)pb->board->cols * (size_t)pb->board->rows, i, k, a;
+	const calib_board *bd;
+	size_t N = b->n, per, i, k, a;
 	size_t idx[NC + 6 + NP];
 	double J[NC + 6 + NP][2], r0[2], r[2], xb[2];
 
@@ -231,11 +235,13 @@ static void build_normal(const struct ba *b, double *P, double *JtJ, double *Jtr
 	for (i = 0; i < pb->n_poses; i++) {
 		if (!pb->corners[i])
 			continue;
+		bd = pb->boards[i];
+		per = (size_t)bd->cols * (size_t)bd->rows;
 		for (k = 0; k < per; k++) {
 			size_t m = 0;
 
-			xb[0] = (double)(k % (size_t)pb->board->cols) * pb->board->square_mm;
-			xb[1] = (double)(k / (size_t)pb->board->cols) * pb->board->square_mm;
+			xb[0] = (double)(k % (size_t)bd->cols) * bd->square_mm;
+			xb[1] = (double)(k / (size_t)bd->cols) * bd->square_mm;
 			corner_resid(b, P, i, xb, pb->corners[i] + 2 * k, r0);
 			for (a = 0; a < NC; a++)
 				if (b->cam_free[a])

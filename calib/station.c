@@ -695,15 +695,18 @@ static void points_update(struct pose_work *pw, size_t n_poses, const calib_came
 
 /* Corner reprojection RMS of pose i (or of all found poses if i < 0). */
 static double corners_rms(const calib_pose_obs *obs, const struct pose_work *pw,
-			  size_t n_poses, long only, const calib_board *board,
+			  size_t n_poses, long only, const calib_capture_desc *desc,
 			  const calib_camera *cam)
 {
-	size_t per = (size_t)board->cols * (size_t)board->rows, i, k, n = 0;
+	size_t per, i, k, n = 0;
 	double s = 0;
 
 	for (i = 0; i < n_poses; i++) {
+		const calib_board *board = calib_obs_board(desc, &obs[i]);
+
 		if (!pw[i].board || (only >= 0 && (size_t)only != i))
 			continue;
+		per = (size_t)board->cols * (size_t)board->rows;
 		for (k = 0; k < per; k++) {
 			double xb[3] = { (double)(k % (size_t)board->cols) * board->square_mm,
 					 (double)(k / (size_t)board->cols) * board->square_mm, 0 };
@@ -760,6 +763,7 @@ static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 	struct ba_problem pb;
 	struct ba_dot *dots = NULL;
 	const double **corners = NULL;
+	const calib_board **boards = NULL;
 	double *rv = NULL, *tv = NULL;
 	size_t i, j, n = 0, total = 0;
 	int rc;
@@ -773,14 +777,16 @@ static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 			total += pw[i].n_dot;
 	dots = malloc((total + 1) * sizeof(*dots));
 	corners = calloc(n_poses, sizeof(*corners));
+	boards = calloc(n_poses ? n_poses : 1, sizeof(*boards));
 	rv = calloc(3 * n_poses, sizeof(double));
 	tv = calloc(3 * n_poses, sizeof(double));
-	if (!dots || !corners || !rv || !tv) {
+	if (!dots || !corners || !boards || !rv || !tv) {
 		rc = -ENOMEM;
 		calib_set_err(err, err_len, "out of memory");
 		goto out;
 	}
 	for (i = 0; i < n_poses; i++) {
+		boards[i] = calib_obs_board(desc, &obs[i]);
 		if (!pw[i].board)
 			continue;
 		corners[i] = obs[i].corners;
@@ -799,7 +805,7 @@ static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 			n++;
 		}
 	}
-	pb.board = &desc->board;
+	pb.boards = boards;
 	pb.cam_flags = cam_flags;
 	pb.n_poses = n_poses;
 	pb.corners = corners;
@@ -823,6 +829,7 @@ static int solve(const calib_capture_desc *desc, const calib_pose_obs *obs,
 out:
 	free(dots);
 	free(corners);
+	free(boards);
 	free(rv);
 	free(tv);
 	return rc;
@@ -834,9 +841,9 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 			   calib_station *out, calib_station_report *rep,
 			   char *err, size_t err_len)
 {
-	size_t per = (size_t)desc->board.cols * (size_t)desc->board.rows;
-	size_t n_found = 0, i, j, n_used = 0;
+	size_t n_found = 0, i, j, n_used = 0, n_corner = 0;
 	double *corners = NULL, *pitch = NULL;
+	const calib_board **boards = NULL;
 	size_t *map = NULL;
 	struct pose_work *pw = NULL;
 	int *use = NULL, rc, hold = -1;
@@ -860,8 +867,14 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	use = calloc(n_poses ? n_poses : 1, sizeof(int));
 	map = calloc(n_poses ? n_poses : 1, sizeof(size_t));
 	pitch = calloc(n_poses ? n_poses : 1, sizeof(double));
-	corners = malloc((n_poses ? n_poses : 1) * per * 2 * sizeof(double));
-	if (!rep->pose || !pw || !use || !map || !corners || !pitch) {
+	for (i = 0; i < n_poses; i++) {
+		const calib_board *bd = calib_obs_board(desc, &obs[i]);
+
+		n_corner += (size_t)bd->cols * (size_t)bd->rows;
+	}
+	corners = malloc((n_corner ? n_corner : 1) * 2 * sizeof(double));
+	boards = calloc(n_poses ? n_poses : 1, sizeof(*boards));
+	if (!rep->pose || !pw || !use || !map || !corners || !pitch || !boards) {
 		rc = -ENOMEM;
 		calib_set_err(err, err_len, "out of memory");
 		goto err;
@@ -869,6 +882,7 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	rep->n_poses = n_poses;
 
 	/* 1: camera */
+	n_corner = 0;
 	for (i = 0; i < n_poses; i++) {
 		rep->pose[i].n_blobs = obs[i].n_blobs;
 		rep->pose[i].camera_only = obs[i].camera_only;
@@ -877,12 +891,16 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 			     obs[i].camera_only ? "camera view" : "pose");
 			continue;
 		}
-		memcpy(corners + n_found * per * 2, obs[i].corners, per * 2 * sizeof(double));
+		boards[n_found] = calib_obs_board(desc, &obs[i]);
+		memcpy(corners + 2 * n_corner, obs[i].corners,
+		       2 * (size_t)boards[n_found]->cols * (size_t)boards[n_found]->rows *
+			       sizeof(double));
+		n_corner += (size_t)boards[n_found]->cols * (size_t)boards[n_found]->rows;
 		map[n_found++] = i;
 	}
 	progress(prog, ctx, "camera: %zu of %zu boards found, calibrating", n_found, n_poses);
-	rc = calib_camera_estimate(&desc->board, n_found, corners, desc->width, desc->height,
-				   camera_flags, &cam, err, err_len);
+	rc = calib_camera_estimate_boards(boards, n_found, corners, desc->width, desc->height,
+					  camera_flags, &cam, err, err_len);
 	if (rc)
 		goto err;
 	st.camera = cam.camera;
@@ -901,8 +919,9 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 		pw[i].board = 1;
 		if (obs[i].camera_only) {
 			/* corners only: the camera and the joint refinement, no dots */
-			double cb[3] = { 0.5 * (desc->board.cols - 1) * desc->board.square_mm,
-					 0.5 * (desc->board.rows - 1) * desc->board.square_mm, 0 }, ctr[3];
+			const calib_board *bd = calib_obs_board(desc, &obs[i]);
+			double cb[3] = { 0.5 * (bd->cols - 1) * bd->square_mm,
+					 0.5 * (bd->rows - 1) * bd->square_mm, 0 }, ctr[3];
 
 			m3_mul_v(pw[i].R, cb, ctr);
 			rep->pose[i].depth_mm = ctr[2] + pw[i].t[2];
@@ -1160,11 +1179,11 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	rc = build_rays(&st, pw, n_poses, use, desc, &fit, &rep->n_rays_valid);
 	if (rc)
 		goto err;
-	st.figures.camera_rms_px = corners_rms(obs, pw, n_poses, -1, &desc->board, &st.camera);
+	st.figures.camera_rms_px = corners_rms(obs, pw, n_poses, -1, desc, &st.camera);
 	for (i = 0; i < n_poses; i++)
 		if (pw[i].board)
 			rep->pose[i].board_rms_px =
-				corners_rms(obs, pw, n_poses, (long)i, &desc->board, &st.camera);
+				corners_rms(obs, pw, n_poses, (long)i, desc, &st.camera);
 	st.figures.n_poses = (int)n_used;
 	st.figures.camera_cx_sd_px = fmax(rep->camera_sd_px[2], 0);
 	st.figures.camera_cy_sd_px = fmax(rep->camera_sd_px[3], 0);
@@ -1195,6 +1214,7 @@ int calib_station_estimate(const calib_capture_desc *desc, size_t n_poses,
 	free(map);
 	free(pitch);
 	free(corners);
+	free(boards);
 	calib_camera_result_free(&cam);
 	*out = st;
 	return 0;
@@ -1207,6 +1227,7 @@ err:
 	free(map);
 	free(pitch);
 	free(corners);
+	free(boards);
 	calib_camera_result_free(&cam);
 	calib_station_free(&st);
 	calib_station_report_free(rep);

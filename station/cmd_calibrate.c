@@ -302,7 +302,7 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 			 cJSON **root, const char ***files, size_t *n_poses,
 			 size_t *n_cam, char *err, size_t err_len)
 {
-	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *type, *cams;
+	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *type, *cams, *cb;
 	cJSON *r;
 	size_t i = 0;
 
@@ -351,6 +351,30 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 	    desc->plain_area_mm[3] <= desc->plain_area_mm[1]) {
 		snprintf(err, err_len, "%s: board: square_mm must be > 0 and plain_area_mm [x0,y0,x1,y1] with x0 < x1, y0 < y1", path);
 		goto bad;
+	}
+	/*
+	 * The optional separate chessboard of the camera_poses (a large board
+	 * for the camera intrinsics); without it they show `board`.
+	 */
+	cb = cJSON_GetObjectItemCaseSensitive(r, "camera_board");
+	if (cb) {
+		if (!cJSON_IsObject(cb)) {
+			snprintf(err, err_len, "%s: camera_board: not an object", path);
+			goto bad;
+		}
+		type = cJSON_GetObjectItemCaseSensitive(cb, "type");
+		if (!cJSON_IsString(type) || strcmp(type->valuestring, "chessboard")) {
+			snprintf(err, err_len, "%s: camera_board.type: only \"chessboard\" is supported", path);
+			goto bad;
+		}
+		if (json_int(cb, "inner_cols", 2, 100, &desc->camera_board.cols, path, "camera_board.", err, err_len) ||
+		    json_int(cb, "inner_rows", 2, 100, &desc->camera_board.rows, path, "camera_board.", err, err_len) ||
+		    json_reals(cb, "square_mm", 1, &desc->camera_board.square_mm, path, "camera_board.", err, err_len))
+			goto bad;
+		if (!(desc->camera_board.square_mm > 0)) {
+			snprintf(err, err_len, "%s: camera_board: square_mm must be > 0", path);
+			goto bad;
+		}
 	}
 	if (json_int(proj, "rows", 2, 10000, &desc->proj_rows, path, "projector.", err, err_len) ||
 	    json_int(proj, "cols", 2, 10000, &desc->proj_cols, path, "projector.", err, err_len))

@@ -49,5 +49,22 @@ mk camtype
 sed 's/"camera_poses":/"camera_poses": 3, "x":/' "$src/capture.json" > "$work/camtype/capture.json"
 expect camera_poses_type 3 "capture.json: camera_poses: not an array" "$work/camtype"
 
+# the camera views' own board (camera_board): malformed -> exit 3 naming the file
+mk camboard_type
+sed 's/"camera_board":[[:space:]]*{/"camera_board": 5, "x": {/' "$src/capture.json" > "$work/camboard_type/capture.json"
+expect camera_board_type 3 "capture.json: camera_board: not an object" "$work/camboard_type"
+
+mk camboard_key
+sed '/"camera_board"/,/}/ s/"inner_cols"/"cols_inner"/' "$src/capture.json" > "$work/camboard_key/capture.json"
+expect camera_board_missing_key 3 "capture.json: camera_board.inner_cols: missing" "$work/camboard_key"
+
+mk camboard_square
+sed '/"camera_board"/,/}/ s/"square_mm":[[:space:]]*[0-9.]*/"square_mm": -40/' "$src/capture.json" > "$work/camboard_square/capture.json"
+expect camera_board_square 3 "capture.json: camera_board: square_mm must be > 0" "$work/camboard_square"
+
+mk camboard_kind
+sed '/"camera_board"/,/}/ s/"chessboard"/"charuco"/' "$src/capture.json" > "$work/camboard_kind/capture.json"
+expect camera_board_kind 3 "capture.json: camera_board.type: only" "$work/camboard_kind"
+
 expect no_dir 3 "capture.json: No such file" "$work/nonexistent"
 exit $fail

@@ -107,27 +107,28 @@ int main(int argc, char **argv)
 	CHECK(st.figures.camera_rms_px < 0.1);
 	CHECK(st.figures.projector_rms_px < 0.2);
 	/*
-	 * Tolerances about twice what is measured since the capture has 8
-	 * chessboard-only camera views over the whole field (capture.json
-	 * camera_poses) besides the 12 dot poses: fx +0.028 %, fy +0.018 %,
-	 * cx +1.0 px, cy +0.06 px. Before them (12 boards, all left of the
-	 * image centre) cx was off by 2.2 px with a jackknife standard error
-	 * of 1.3 px and the limit was 4 px. The principal point is still the
-	 * weakest parameter: the joint refinement moves cx from 962.0 (the
-	 * 20 chessboards alone) to 963.3 at the same RMS.
+	 * The capture's 8 chessboard-only camera views show their own large
+	 * board (capture.json camera_board: 17x11 corners of 40 mm, 40 % of
+	 * the image width) besides the 12 dot poses. Measured: fx -0.002 %,
+	 * fy -0.001 %, cx -0.10 px, cy -0.17 px (standard errors 0.17 and
+	 * 0.13 px); the limits are about 3 standard errors. With 8 views of
+	 * the small pose board (9x6 x 25 mm) instead: fx +0.028 %, cx +1.0 px
+	 * (standard error 0.73 px), limits 0.06 % and 2 px; with no camera
+	 * views, cx was off by 2.2 px.
 	 */
-	CHECK(fabs(st.camera.K[0] - fx) / fx < 0.0006 && fabs(st.camera.K[4] - fy) / fy < 0.0006);
-	CHECK(fabs(st.camera.K[2] - cx) < 2 && fabs(st.camera.K[5] - cy) < 1);
+	CHECK(fabs(st.camera.K[0] - fx) / fx < 0.0003 && fabs(st.camera.K[4] - fy) / fy < 0.0003);
+	CHECK(fabs(st.camera.K[2] - cx) < 0.5 && fabs(st.camera.K[5] - cy) < 0.5);
 	/*
-	 * The reported standard errors (0.73, 0.29 px measured) must be honest:
-	 * the true error within 3 of them, and not absurdly large.
+	 * The reported standard errors (0.17, 0.13 px measured; 0.73, 0.29 px
+	 * with the small board's camera views) must be honest: the true error
+	 * within 3 of them, and not absurdly large.
 	 */
 	printf("camera cx, cy standard errors %.3f %.3f px (errors %.2f, %.2f sigma)\n",
 	       st.figures.camera_cx_sd_px, st.figures.camera_cy_sd_px,
 	       (st.camera.K[2] - cx) / st.figures.camera_cx_sd_px,
 	       (st.camera.K[5] - cy) / st.figures.camera_cy_sd_px);
-	CHECK(st.figures.camera_cx_sd_px > 0 && st.figures.camera_cx_sd_px < 1.5);
-	CHECK(st.figures.camera_cy_sd_px > 0 && st.figures.camera_cy_sd_px < 1.5);
+	CHECK(st.figures.camera_cx_sd_px > 0 && st.figures.camera_cx_sd_px < 0.35);
+	CHECK(st.figures.camera_cy_sd_px > 0 && st.figures.camera_cy_sd_px < 0.35);
 	CHECK(fabs(st.camera.K[2] - cx) < 3 * st.figures.camera_cx_sd_px);
 	CHECK(fabs(st.camera.K[5] - cy) < 3 * st.figures.camera_cy_sd_px);
 	/* projector: truth R, t are projector -> camera; ours camera -> projector */
@@ -148,15 +149,22 @@ int main(int argc, char **argv)
 		       st.projector.K[0], tfx, st.projector.K[2], st.projector.K[5],
 		       (st.projector.cols - 1) / 2.0, (st.projector.rows - 1) / 2.0, c[0], c[1], c[2],
 		       pos[0], pos[1], pos[2], ang);
-		/* measured with the camera views: +0.026 %, 0.055 and 0.001 grid units */
-		CHECK(fabs(st.projector.K[0] - tfx) / tfx < 0.001);
-		CHECK(fabs(st.projector.K[2] - (st.projector.cols - 1) / 2.0) < 0.15);
-		CHECK(fabs(st.projector.K[5] - (st.projector.rows - 1) / 2.0) < 0.15);
+		/*
+		 * measured with the large board's camera views: -0.003 %, 0.016
+		 * and 0.015 grid units (small board's: +0.026 %, 0.055, 0.001)
+		 */
+		CHECK(fabs(st.projector.K[0] - tfx) / tfx < 0.0005);
+		CHECK(fabs(st.projector.K[2] - (st.projector.cols - 1) / 2.0) < 0.06);
+		CHECK(fabs(st.projector.K[5] - (st.projector.rows - 1) / 2.0) < 0.06);
 	}
-	/* measured: centre (0.02, 0.00, 0.18) mm off, rotation 0.007 deg; hold-out 0.08 / 0.09 mm */
+	/*
+	 * measured: centre (0.02, 0.00, 0.00) mm off, rotation 0.004 deg;
+	 * hold-out 0.094 / 0.101 mm (small board's views: centre 0.18 mm off,
+	 * 0.007 deg, hold-out 0.08 / 0.09 mm)
+	 */
 	for (k = 0; k < 3; k++)
-		CHECK(fabs(c[k] - pos[k]) < 0.5);
-	CHECK(ang < 0.03);
+		CHECK(fabs(c[k] - pos[k]) < 0.2);
+	CHECK(ang < 0.015);
 	CHECK(st.figures.holdout_model_mm < 0.2 && st.figures.holdout_rays_mm < 0.2);
 	/* Every dot the simulator put on the board (visible 1: plain area, 3: elsewhere on it). */
 	for (pose = 1; pose < 100; pose++) {
@@ -235,15 +243,16 @@ int main(int argc, char **argv)
 		 * depth (0.33 px/mm here), hence up to ~0.2 px; the centroids
 		 * themselves are 0.03 px from the truth on the plain area.
 		 */
-		CHECK(e_img < 0.15); /* 0.088 px measured (0.11 px before the camera views) */
+		/* 0.0051 px measured (0.088 px with the small board's camera views, 0.11 px without) */
+		CHECK(e_img < 0.03);
 		/*
 		 * In the true frame: a principal-point error d turns the estimated
 		 * camera frame by about d / fx (1.0 px -> 0.54 mrad -> 0.7 mm at
-		 * 1.3 m). Measured with the camera views 0.73 mm (1.6 mm before,
-		 * when the limit was 3 mm); the SPEC's 0.25 mm is not reached yet
-		 * (see docs/calibration.md).
+		 * 1.3 m). Measured 0.138 mm with the large camera board (0.73 mm
+		 * with the small board's camera views, limit 1.2 mm; 1.6 mm
+		 * without them): the SPEC's 0.25 mm is the limit.
 		 */
-		CHECK(e_3d < 1.2);
+		CHECK(e_3d < 0.25);
 	} else {
 		fprintf(stderr, "no truth_poseNN.tsv board dots in %s\n", argv[2]);
 		fails++;

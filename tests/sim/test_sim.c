@@ -568,9 +568,12 @@ static int t_meta_malformed(void)
 
 /*
  * The committed calibration frames as a calibration program sees them:
- * OpenCV finds the chessboard in every pose, in the order of the board
- * frame of capture.json (first corner = board origin), within a small
- * error of the true corner projections in truth.json.
+ * OpenCV finds the chessboard in every pose (the pose board, 9x6 x 25 mm;
+ * in the camera views capture.json's camera_board), in the order of the
+ * board frame of capture.json (first corner = board origin), within a small
+ * error of the true corner projections in truth.json. A camera_board with
+ * odd x odd corners looks the same turned by 180 degrees: there the reverse
+ * order is accepted too (the same corners, a valid board pose).
  */
 static double jnum(const cJSON *o, const char *k)
 {
@@ -586,9 +589,29 @@ static int t_chessboard_order(void)
 	cJSON *root, *cj, *poses;
 	FILE *f;
 	long n;
-	int k, np;
-	double worst = 0;
+	int k, np, cam_cols, cam_rows;
+	double worst = 0, cam_sq;
 
+	snprintf(path, sizeof(path), "%s/fixtures/calib/std/capture.json", src_dir);
+	f = fopen(path, "rb");
+	CHECK(f, "%s", path);
+	fseek(f, 0, SEEK_END);
+	n = ftell(f);
+	rewind(f);
+	text = calloc(1, (size_t)n + 1);
+	CHECK(fread(text, 1, (size_t)n, f) == (size_t)n, "read");
+	fclose(f);
+	root = cJSON_Parse(text);
+	free(text);
+	CHECK(root, "capture.json does not parse");
+	cj = cJSON_GetObjectItemCaseSensitive(root, "camera_board");
+	CHECK(cJSON_IsObject(cj), "capture.json: no camera_board");
+	cam_cols = (int)jnum(cj, "inner_cols");
+	cam_rows = (int)jnum(cj, "inner_rows");
+	cam_sq = jnum(cj, "square_mm");
+	cJSON_Delete(root);
+	CHECK(cam_cols >= 9 && cam_rows >= 6 && cam_cols * cam_rows <= 400 && cam_sq > 0,
+	      "camera_board %dx%d x %g mm", cam_cols, cam_rows, cam_sq);
 	snprintf(path, sizeof(path), "%s/fixtures/calib/std/truth.json", src_dir);
 	f = fopen(path, "rb");
 	CHECK(f, "%s", path);
@@ -629,7 +652,9 @@ static int t_chessboard_order(void)
 				       cJSON_GetArrayItem(poses, k);
 		const cJSON *R = cJSON_GetObjectItemCaseSensitive(p, "R");
 		const cJSON *t = cJSON_GetObjectItemCaseSensitive(p, "t");
-		double c[108], s2 = 0, Rm[9], tv[3];
+		double c[800], s2 = 0, Rm[9], tv[3];
+		int nc = is_cam ? cam_cols : 9, nr = is_cam ? cam_rows : 6;
+		double sq = is_cam ? cam_sq : 25.0;
 		cvw_image img;
 		int i, j, rc;
 
@@ -640,24 +665,46 @@ static int t_chessboard_order(void)
 		snprintf(path, sizeof(path), "%s/fixtures/calib/std/%s%02d_board.png",
 			 src_dir, is_cam ? "cam" : "pose", is_cam ? k - nd + 1 : k + 1);
 		CHECK(cvw_image_read(path, &img, err, sizeof(err)) == 0, "%s", err);
-		rc = cvw_chessboard_find(&img, 9, 6, 0, c, err, sizeof(err));
+		rc = cvw_chessboard_find(&img, nc, nr, 0, c, err, sizeof(err));
 		cvw_image_release(&img);
-		CHECK(rc == 0, "%s: chessboard not found: %s", path, err);
-		for (j = 0; j < 6; j++)
-			for (i = 0; i < 9; i++) {
-				double X[3] = { i * 25.0, j * 25.0, 0 }, u, v, e;
+		CHECK(rc == 0, "%s: %dx%d chessboard not found: %s", path, nc, nr, err);
+		if (is_cam && (nc & 1) && (nr & 1)) {
+			/* which end of the list is the board origin? */
+			double X[3] = { 0, 0, 0 }, u, v;
+			int q, last = nc * nr - 1;
+
+			m3_mul_v(Rm, X, X);
+			for (q = 0; q < 3; q++)
+				X[q] += tv[q];
+			cam_project(&cam, X, &u, &v);
+			if (hypot(c[2 * last] - u, c[2 * last + 1] - v) <
+			    hypot(c[0] - u, c[1] - v)) {
+				for (q = 0; q < nc * nr / 2; q++) {
+					double a = c[2 * q], b = c[2 * q + 1];
+
+					c[2 * q] = c[2 * (last - q)];
+					c[2 * q + 1] = c[2 * (last - q) + 1];
+					c[2 * (last - q)] = a;
+					c[2 * (last - q) + 1] = b;
+				}
+				printf("%s: corners in reverse order (180 degree symmetric board)\n", path);
+			}
+		}
+		for (j = 0; j < nr; j++)
+			for (i = 0; i < nc; i++) {
+				double X[3] = { i * sq, j * sq, 0 }, u, v, e;
 				int q;
 
 				m3_mul_v(Rm, X, X);
 				for (q = 0; q < 3; q++)
 					X[q] += tv[q];
 				cam_project(&cam, X, &u, &v);
-				e = hypot(c[2 * (j * 9 + i)] - u, c[2 * (j * 9 + i) + 1] - v);
+				e = hypot(c[2 * (j * nc + i)] - u, c[2 * (j * nc + i) + 1] - v);
 				CHECK(e < 0.5, "%s: corner %d,%d off by %.3f px", path, i, j, e);
 				s2 += e * e;
 				worst = fmax(worst, e);
 			}
-		printf("%s: corners RMS %.4f px vs truth\n", path, sqrt(s2 / 54));
+		printf("%s: corners RMS %.4f px vs truth\n", path, sqrt(s2 / (nc * nr)));
 	}
 	printf("worst corner %.4f px\n", worst);
 	cJSON_Delete(root);
