@@ -14,7 +14,8 @@
 #             exit), measured outside
 #   ns/pt     tri time per point
 # and checks that every peer reports the same triangle count.
-# --quick: n = 2k and 20k only.
+# --quick: n = 2k and 20k only. ROUNDS=N (default 2): every peer runs in
+# each of N rounds (the peers in turn), the best round is printed.
 set -eu
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -24,6 +25,7 @@ trap 'rm -rf "$work"' EXIT INT TERM
 
 sizes="2000 20000 200000 1000000"
 [ "${1:-}" = "--quick" ] && sizes="2000 20000"
+rounds=${ROUNDS:-2}
 
 # ---- peers
 missing=""
@@ -68,7 +70,7 @@ runp() { # peer file reps
 	esac
 }
 
-echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(uname -m)"
+echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(uname -m); best of $rounds rounds"
 echo "peers: CGAL $(dpkg-query -W -f '${Version}' libcgal-dev 2>/dev/null || echo ?)," \
 	"Qhull $(dpkg-query -W -f '${Version}' libqhull-dev 2>/dev/null || echo ?)," \
 	"delaunator $dl_ver (node $(node --version))"
@@ -86,14 +88,31 @@ bench_one() { # kind n
 	counts=""
 	best_peer=""
 	res=""
+	# ROUNDS rounds, the peers in turn within each (a burst of load from
+	# elsewhere then hits every peer alike); each figure is the best round
+	for p in $peers; do rm -f "$work/best.$p"; done
+	r=0
+	while [ "$r" -lt "$rounds" ]; do
+		r=$((r + 1))
+		for p in $peers; do
+			out=$(runp "$p" "$f" "$reps")
+			t0=$(now_ns)
+			runp "$p" "$f" 1 >/dev/null
+			t1=$(now_ns)
+			tris=${out% *}
+			sec=${out#* }
+			proc=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e6 }')
+			if [ -f "$work/best.$p" ]; then
+				read -r otris osec oproc <"$work/best.$p"
+				[ "$otris" = "$tris" ] || tris="$otris/$tris"
+				sec=$(awk -v a="$sec" -v b="$osec" 'BEGIN { printf "%.6f", (a < b ? a : b) }')
+				proc=$(awk -v a="$proc" -v b="$oproc" 'BEGIN { printf "%.3f", (a < b ? a : b) }')
+			fi
+			echo "$tris $sec $proc" >"$work/best.$p"
+		done
+	done
 	for p in $peers; do
-		out=$(runp "$p" "$f" "$reps")
-		t0=$(now_ns)
-		runp "$p" "$f" 1 >/dev/null
-		t1=$(now_ns)
-		tris=${out% *}
-		sec=${out#* }
-		proc=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e6 }')
+		read -r tris sec proc <"$work/best.$p"
 		res="$res$p $tris $sec $proc
 "
 		counts="$counts $tris"
