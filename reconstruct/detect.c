@@ -20,6 +20,9 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 float rec_select(float *a, size_t n, size_t k)
 {
@@ -84,54 +87,52 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
 }
 
 /*
- * Threshold mask of row y: dots - ambient above the integer threshold
- * (T16 for 8-bit frames, T32 for 16-bit ones). The hot loop of detection:
- * 8-bit rows go 16 pixels at a time with the compiler's vector extension
- * (GCC and Clang), in 16-bit lanes.
+ * Threshold mask of row y as bits (bit x % 64 of word x / 64): dots -
+ * ambient above the integer threshold (T16 for 8-bit frames, T32 for
+ * 16-bit ones). The hot loop of detection: 8-bit rows go 16 pixels at a
+ * time in SSE2 (16-bit differences, one compare, one movemask).
  */
-typedef int16_t rec_v16h __attribute__((vector_size(32)));
-typedef int8_t rec_v16c __attribute__((vector_size(16)));
-typedef uint8_t rec_v16b __attribute__((vector_size(16)));
-
 static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
-		     const int16_t *T16, const int32_t *T32, uint8_t *m)
+		     const int16_t *T16, const int32_t *T32, uint64_t *m)
 {
 	int x = 0;
 
+	memset(m, 0, (((size_t)w + 63) / 64) * sizeof(*m));
 	if (d->depth == 8) {
 		const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
 		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)y * a->stride : NULL;
-		const rec_v16c one = { 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1 };
+#ifdef __SSE2__
+		const __m128i zero = _mm_setzero_si128();
 
 		for (; x + 16 <= w; x += 16) {
-			rec_v16b bd, ba = { 0 };
-			rec_v16h vd, t, gt;
-			rec_v16c out;
+			__m128i vd = _mm_loadu_si128((const __m128i *)(pd + x));
+			__m128i va = pa ? _mm_loadu_si128((const __m128i *)(pa + x)) : zero;
+			__m128i lo = _mm_sub_epi16(_mm_unpacklo_epi8(vd, zero),
+						   _mm_unpacklo_epi8(va, zero));
+			__m128i hi = _mm_sub_epi16(_mm_unpackhi_epi8(vd, zero),
+						   _mm_unpackhi_epi8(va, zero));
+			__m128i tlo = _mm_loadu_si128((const __m128i *)(T16 + x));
+			__m128i thi = _mm_loadu_si128((const __m128i *)(T16 + x + 8));
+			__m128i gt = _mm_packs_epi16(_mm_cmpgt_epi16(lo, tlo),
+						     _mm_cmpgt_epi16(hi, thi));
+			uint64_t bits = (uint64_t)(unsigned)_mm_movemask_epi8(gt);
 
-			memcpy(&bd, pd + x, 16);
-			if (pa)
-				memcpy(&ba, pa + x, 16);
-			memcpy(&t, T16 + x, 32);
-			vd = __builtin_convertvector(bd, rec_v16h) -
-			     __builtin_convertvector(ba, rec_v16h);
-			gt = vd > t;
-			out = __builtin_convertvector(gt, rec_v16c) & one;
-			memcpy(m + x, &out, 16);
+			/* x is a multiple of 16: the 16 bits stay in one word */
+			m[x >> 6] |= bits << (x & 63);
 		}
+#endif
 		for (; x < w; x++)
-			m[x] = (int32_t)pd[x] - (pa ? (int32_t)pa[x] : 0) > T16[x];
+			if ((int32_t)pd[x] - (pa ? (int32_t)pa[x] : 0) > T16[x])
+				m[x >> 6] |= (uint64_t)1 << (x & 63);
 	} else {
 		const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
 							(size_t)y * d->stride);
 		const uint16_t *pa = a ? (const uint16_t *)((const uint8_t *)a->data +
 							    (size_t)y * a->stride) : NULL;
 
-		if (pa)
-			for (; x < w; x++)
-				m[x] = (int32_t)pd[x] - (int32_t)pa[x] > T32[x];
-		else
-			for (; x < w; x++)
-				m[x] = (int32_t)pd[x] > T32[x];
+		for (; x < w; x++)
+			if ((int32_t)pd[x] - (pa ? (int32_t)pa[x] : 0) > T32[x])
+				m[x >> 6] |= (uint64_t)1 << (x & 63);
 	}
 }
 
@@ -169,7 +170,7 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 	for (ty = 0; ty < s->nty; ty++) {
 		for (x = 0; x < s->w; x++) {
 			double fx = (x + 0.5) / T - 0.5;
-			int t0 = (int)floor(fx);
+			int t0 = rec_ifloor(fx);
 			double f = fx - t0;
 			int ta, tb;
 			float bg, sg;
@@ -199,7 +200,7 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 static void ylerp(const rec_session *s, int y, int *ta, int *tb, float *f)
 {
 	double fy = (y + 0.5) / s->tile - 0.5;
-	int t0 = (int)floor(fy);
+	int t0 = rec_ifloor(fy);
 
 	if (t0 < 0) {
 		*ta = *tb = 0;
@@ -250,11 +251,38 @@ static void uf_union(struct rec_run *r, int32_t a, int32_t b)
 		r[a].parent = b;
 }
 
+/*
+ * A run [x0, x1] of row y: a new union-find node, joined with the runs of
+ * the previous row it touches (8-connected). *p is the first run of the
+ * previous row that can touch this one or a later one.
+ */
+static int run_add(rec_session *s, int y, int x0, int x1, size_t *p,
+		   size_t prev1)
+{
+	struct rec_run *r;
+	int32_t me;
+	size_t q;
+
+	if (s->n_runs >= s->run_cap)
+		return -1;
+	me = (int32_t)s->n_runs++;
+	r = &s->runs[me];
+	r->y = y;
+	r->x0 = x0;
+	r->x1 = x1;
+	r->parent = me;
+	while (*p < prev1 && s->runs[*p].x1 < x0 - 1)
+		(*p)++;
+	for (q = *p; q < prev1 && s->runs[q].x0 <= x1 + 1; q++)
+		uf_union(s->runs, (int32_t)q, me);
+	return 0;
+}
+
 /* Threshold pass: runs and their union-find. */
 static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 		   char *err, size_t err_len)
 {
-	const int w = s->w;
+	const int w = s->w, nw = (w + 63) / 64;
 	size_t prev0 = 0, prev1 = 0; /* runs of the previous row */
 	int y, x, ta, tb;
 	float f;
@@ -263,6 +291,7 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 	for (y = 0; y < s->h; y++) {
 		const float *A, *B;
 		size_t cur0 = s->n_runs, p = prev0;
+		int wi;
 
 		if (y % 8 == 0) {
 			/* the threshold interpolated at this band of 8 rows */
@@ -270,56 +299,52 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 			A = s->thr_rows + (size_t)ta * w;
 			B = s->thr_rows + (size_t)tb * w;
 			for (x = 0; x < w; x++) {
-				float t = floorf((1 - f) * A[x] + f * B[x]);
+				float t = (1 - f) * A[x] + f * B[x];
+				int32_t ti;
 
-				s->thr_int[x] = (int32_t)t;
-				s->thr_i16[x] = (int16_t)(t > 32000 ? 32000 :
-							  t < -32000 ? -32000 : t);
+				t = t > 1e9f ? 1e9f : t < -1e9f ? -1e9f : t;
+				ti = (int32_t)t;
+				ti -= t < (float)ti; /* floor */
+				s->thr_int[x] = ti;
+				s->thr_i16[x] = (int16_t)(ti > 32000 ? 32000 :
+							  ti < -32000 ? -32000 : ti);
 			}
 		}
 		row_mask(d, a, y, w, s->thr_i16, s->thr_int, s->mask);
-		memset(s->mask + w, 0, 16);
-		x = 0;
-		while (x < w) {
-			uint64_t word;
-			int x0;
+		for (wi = 0; wi < nw; wi++) {
+			uint64_t word = s->mask[wi];
 
-			memcpy(&word, s->mask + x, 8);
-			if (!word) {
-				x += 8;
-				continue;
-			}
-			while (!s->mask[x])
-				x++;
-			if (x >= w)
-				break;
-			x0 = x;
-			while (x < w && s->mask[x])
-				x++;
-			if (s->n_runs >= s->run_cap) {
-				snprintf(err, err_len,
-					 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
-					 s->run_cap);
-				return REC_E_CAPACITY;
-			}
-			{
-				struct rec_run *r = &s->runs[s->n_runs];
-				int32_t me = (int32_t)s->n_runs++;
+			while (word) {
+				int b0 = __builtin_ctzll(word), x0 = wi * 64 + b0, x1;
+				uint64_t rest = ~word & (~(uint64_t)0 << b0);
 
-				r->y = y;
-				r->x0 = x0;
-				r->x1 = x - 1;
-				r->parent = me;
-				/* 8-connected overlap with the previous row */
-				while (p < prev1 && s->runs[p].x1 < x0 - 1)
-					p++;
-				{
-					size_t q = p;
+				if (rest) {
+					int b1 = __builtin_ctzll(rest);
 
-					while (q < prev1 && s->runs[q].x0 <= x) {
-						uf_union(s->runs, (int32_t)q, me);
-						q++;
+					x1 = wi * 64 + b1;
+					word &= ~(uint64_t)0 << b1;
+				} else {
+					/* the run goes on into the next words */
+					int wj = wi + 1;
+
+					while (wj < nw && s->mask[wj] == ~(uint64_t)0)
+						wj++;
+					if (wj < nw) {
+						int b1 = __builtin_ctzll(~s->mask[wj]);
+
+						x1 = wj * 64 + b1;
+						s->mask[wj] &= ~(uint64_t)0 << b1;
+					} else {
+						x1 = w;
 					}
+					word = 0;
+					wi = wj - 1;
+				}
+				if (run_add(s, y, x0, x1 - 1, &p, prev1)) {
+					snprintf(err, err_len,
+						 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
+						 s->run_cap);
+					return REC_E_CAPACITY;
 				}
 			}
 		}
@@ -402,7 +427,7 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
  */
 static void gauss_row(double t0, double inv, int n, double *w)
 {
-	int k, kc = (int)lround(-t0);
+	int k, kc = rec_iround(-t0);
 
 	if (kc < 0)
 		kc = 0;
@@ -517,7 +542,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
 	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX];
-	int it, R, W, cx = (int)lround(u0), cy = (int)lround(v0);
+	int it, R, W, cx = rec_iround(u0), cy = rec_iround(v0);
 
 	if (sig0 > 6)
 		sig0 = 6;
@@ -527,7 +552,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 	} else {
 		double rin = 3.5 * (fixed_sw > 0 ? fmax(fixed_sw, sig0) : sig0) + 1.0;
 		double rout = rin + 1.0;
-		int Rr = (int)ceil(rout), x, y;
+		int Rr = rec_iceil(rout), x, y;
 		size_t n = 0;
 
 		for (y = cy - Rr; y <= cy + Rr; y++) {
@@ -546,7 +571,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
 		*bg_io = (float)b;
 	}
-	R = (int)ceil(3.0 * (fixed_sw > 0 ? sw : fmax(sw, sig0))) + 1;
+	R = rec_iceil(3.0 * (fixed_sw > 0 ? sw : fmax(sw, sig0))) + 1;
 	if (R > REC_WIN_R)
 		R = REC_WIN_R;
 	W = 2 * R + 1;
@@ -608,8 +633,8 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 			return -1;
 		/* keep the window centred on the dot */
 		if (fabs(u - cx) > 1.5 || fabs(v - cy) > 1.5) {
-			cx = (int)lround(u);
-			cy = (int)lround(v);
+			cx = rec_iround(u);
+			cy = rec_iround(v);
 			window_load(s, d, a, cx, cy, R, b, sub, n_sub);
 		}
 		if (fixed_sw > 0 ? fabs(du) < 1e-3 && fabs(dv) < 1e-3 :
@@ -619,7 +644,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		if (fixed_sw <= 0) {
 			sw = sd;
 			if (3.0 * sw + 2 > R) {
-				R = (int)ceil(3.0 * sw) + 2;
+				R = rec_iceil(3.0 * sw) + 2;
 				if (R > REC_WIN_R)
 					R = REC_WIN_R;
 				W = 2 * R + 1;
@@ -711,7 +736,7 @@ static size_t split_peaks(rec_session *s, const cvw_image *d, const cvw_image *a
 		for (j = 0; j < n && ok; j++) {
 			double du = pu[j] - cand[i].x, dv = pv[j] - cand[i].y;
 			double dist = hypot(du, dv), lowv = 1e30, vmin;
-			int k, steps = (int)ceil(dist * 2);
+			int k, steps = rec_iceil(dist * 2);
 
 			if (dist < 2.0) {
 				ok = 0;
@@ -719,8 +744,8 @@ static size_t split_peaks(rec_session *s, const cvw_image *d, const cvw_image *a
 			}
 			for (k = 1; k < steps; k++) {
 				double t = (double)k / steps;
-				int xx = (int)lround(cand[i].x + t * du);
-				int yy = (int)lround(cand[i].y + t * dv);
+				int xx = rec_iround(cand[i].x + t * du);
+				int yy = rec_iround(cand[i].y + t * dv);
 				float q = px_diff(d, a, xx, yy) - bg;
 
 				if (q < lowv)
@@ -814,8 +839,8 @@ void rec_hash_build(rec_session *s)
 int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
 			 int32_t skip, double *dist)
 {
-	int gx0 = (int)floor((u - r) / s->gcell), gx1 = (int)floor((u + r) / s->gcell);
-	int gy0 = (int)floor((v - r) / s->gcell), gy1 = (int)floor((v + r) / s->gcell);
+	int gx0 = rec_ifloor((u - r) / s->gcell), gx1 = rec_ifloor((u + r) / s->gcell);
+	int gy0 = rec_ifloor((v - r) / s->gcell), gy1 = rec_ifloor((v + r) / s->gcell);
 	double best = r * r;
 	int32_t bi = -1;
 	int gx, gy;
@@ -848,8 +873,8 @@ static size_t neighbours(rec_session *s, size_t i, double r, float *flux,
 			 float *sig, size_t cap)
 {
 	const rec_dot *d = &s->dots[i];
-	int gx0 = (int)floor((d->u - r) / s->gcell), gx1 = (int)floor((d->u + r) / s->gcell);
-	int gy0 = (int)floor((d->v - r) / s->gcell), gy1 = (int)floor((d->v + r) / s->gcell);
+	int gx0 = rec_ifloor((d->u - r) / s->gcell), gx1 = rec_ifloor((d->u + r) / s->gcell);
+	int gy0 = rec_ifloor((d->v - r) / s->gcell), gy1 = rec_ifloor((d->v + r) / s->gcell);
 	size_t n = 0;
 	int gx, gy;
 

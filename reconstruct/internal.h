@@ -7,6 +7,30 @@
 
 #include "reconstruct/reconstruct.h"
 
+/*
+ * floor, ceil and lround to int for finite values well inside the int
+ * range (image and grid coordinates): without SSE4.1 the libm calls are
+ * the cost of the inner loops.
+ */
+static inline int rec_ifloor(double x)
+{
+	int i = (int)x;
+
+	return i - (x < i);
+}
+
+static inline int rec_iceil(double x)
+{
+	int i = (int)x;
+
+	return i + (x > i);
+}
+
+static inline int rec_iround(double x)
+{
+	return x >= 0 ? (int)(x + 0.5) : -(int)(0.5 - x);
+}
+
 /* A horizontal run of above-threshold pixels, a node of the union-find. */
 struct rec_run {
 	int32_t y, x0, x1; /* inclusive */
@@ -48,7 +72,7 @@ struct rec_session {
 	int32_t *thr_int;     /* w: integer threshold of the current rows */
 	int16_t *thr_i16;     /* w: the same for 8-bit frames */
 	float *bg_rows;       /* nty x w: background interpolated along x */
-	uint8_t *mask;        /* w + 16 */
+	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	uint16_t *zero_row;   /* w: the ambient when there is none */
 
 	/* components */

@@ -193,6 +193,96 @@ static void camera_rays(rec_session *s)
 	}
 }
 
+#define SEEN_MAX 8 /* labels tried last, for the nodes two segments share */
+
+/* Label l as a candidate of dot i if its rays meet within the working range. */
+static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
+		     int *n_seen)
+{
+	double depth = 0, miss;
+	int k;
+
+	if (!s->pray_ok[l])
+		return;
+	for (k = 0; k < *n_seen && k < SEEN_MAX; k++)
+		if (seen[k] == (int32_t)l)
+			return;
+	seen[*n_seen % SEEN_MAX] = (int32_t)l;
+	(*n_seen)++;
+	miss = tri(s, i, l, &depth, NULL);
+	if (miss < 0 || miss > s->o.max_miss_mm || depth < s->o.depth_min ||
+	    depth > s->o.depth_max)
+		return;
+	cand_add(s, i, (int32_t)l, depth, miss);
+}
+
+/*
+ * The grid nodes within GRID_TOL of the segment (pc, pr) - (gc, gr), tried
+ * as candidates of dot i. Scanned along the segment's major axis: for each
+ * integer coordinate there, only the few nodes across it that can lie
+ * within the tolerance are measured.
+ */
+static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
+		      double gc, double gr, int32_t *seen, int *n_seen)
+{
+	const double ex = gc - pc, ey = gr - pr, L2 = ex * ex + ey * ey;
+	const int horiz = fabs(ex) >= fabs(ey);
+	/* major axis a, minor axis b */
+	const double a0 = horiz ? pc : pr, a1 = horiz ? gc : gr;
+	const double b0 = horiz ? pr : pc, b1 = horiz ? gr : gc;
+	const int na = horiz ? s->cols : s->rows, nb = horiz ? s->rows : s->cols;
+	double lo = a0 < a1 ? a0 : a1, hi = a0 < a1 ? a1 : a0;
+	int ia0 = rec_iceil(lo - GRID_TOL), ia1 = rec_ifloor(hi + GRID_TOL), ia;
+
+	if (ia0 < 0)
+		ia0 = 0;
+	if (ia1 > na - 1)
+		ia1 = na - 1;
+	for (ia = ia0; ia <= ia1; ia++) {
+		/* the part of the segment within GRID_TOL of this line of nodes */
+		double ta, tb, blo, bhi, ba, bb;
+		int ib0, ib1, ib;
+
+		if (a1 != a0) {
+			ta = (ia - GRID_TOL - a0) / (a1 - a0);
+			tb = (ia + GRID_TOL - a0) / (a1 - a0);
+			if (ta > tb) {
+				double t = ta;
+
+				ta = tb;
+				tb = t;
+			}
+			ta = ta < 0 ? 0 : ta > 1 ? 1 : ta;
+			tb = tb < 0 ? 0 : tb > 1 ? 1 : tb;
+		} else {
+			ta = 0;
+			tb = 1;
+		}
+		ba = b0 + ta * (b1 - b0);
+		bb = b0 + tb * (b1 - b0);
+		blo = (ba < bb ? ba : bb) - GRID_TOL;
+		bhi = (ba < bb ? bb : ba) + GRID_TOL;
+		ib0 = rec_iceil(blo);
+		ib1 = rec_ifloor(bhi);
+		if (ib0 < 0)
+			ib0 = 0;
+		if (ib1 > nb - 1)
+			ib1 = nb - 1;
+		for (ib = ib0; ib <= ib1; ib++) {
+			int q = horiz ? ia : ib, r = horiz ? ib : ia;
+			double t, dx, dy;
+
+			t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
+			t = t < 0 ? 0 : t > 1 ? 1 : t;
+			dx = pc + t * ex - q;
+			dy = pr + t * ey - r;
+			if (dx * dx + dy * dy > GRID_TOL * GRID_TOL)
+				continue;
+			node_try(s, i, (size_t)r * s->cols + q, seen, n_seen);
+		}
+	}
+}
+
 /* Step 1 for dot i: its candidate labels over the working range. */
 static void dot_cands(rec_session *s, size_t i)
 {
@@ -200,7 +290,8 @@ static void dot_cands(rec_session *s, size_t i)
 	const calib_projector *p = &st->projector;
 	const double *o = s->cray + 6 * i, *d = s->cray + 6 * i + 3;
 	double c0[3], c1[3], dc[3], pc = 0, pr = 0;
-	int k, have = 0;
+	int32_t seen[SEEN_MAX];
+	int k, have = 0, n_seen = 0;
 
 	if (s->n_cand[i] != CAND_LAZY)
 		return;
@@ -219,7 +310,6 @@ static void dot_cands(rec_session *s, size_t i)
 		double z = s->o.depth_min + (s->o.depth_max - s->o.depth_min) *
 						    k / (N_SAMPLES - 1);
 		double sc = (z - c0[2]) / dc[2], xc[3], gc, gr;
-		int r0, r1, q0, q1, r, q;
 
 		xc[0] = c0[0] + sc * dc[0];
 		xc[1] = c0[1] + sc * dc[1];
@@ -235,40 +325,7 @@ static void dot_cands(rec_session *s, size_t i)
 			if (k < N_SAMPLES - 1)
 				continue;
 		}
-		/* grid nodes near the segment (pc, pr) - (gc, gr) */
-		r0 = (int)floor(fmin(pr, gr) - GRID_TOL);
-		r1 = (int)ceil(fmax(pr, gr) + GRID_TOL);
-		q0 = (int)floor(fmin(pc, gc) - GRID_TOL);
-		q1 = (int)ceil(fmax(pc, gc) + GRID_TOL);
-		if (r0 < 0)
-			r0 = 0;
-		if (q0 < 0)
-			q0 = 0;
-		if (r1 >= s->rows)
-			r1 = s->rows - 1;
-		if (q1 >= s->cols)
-			q1 = s->cols - 1;
-		for (r = r0; r <= r1; r++)
-			for (q = q0; q <= q1; q++) {
-				double ex = gc - pc, ey = gr - pr;
-				double L2 = ex * ex + ey * ey, t, dx, dy;
-				size_t l = (size_t)r * s->cols + q;
-				double depth = 0, miss;
-
-				t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
-				t = t < 0 ? 0 : t > 1 ? 1 : t;
-				dx = pc + t * ex - q;
-				dy = pr + t * ey - r;
-				if (dx * dx + dy * dy > GRID_TOL * GRID_TOL ||
-				    !s->pray_ok[l])
-					continue;
-				miss = tri(s, i, l, &depth, NULL);
-				if (miss < 0 || miss > s->o.max_miss_mm ||
-				    depth < s->o.depth_min ||
-				    depth > s->o.depth_max)
-					continue;
-				cand_add(s, i, (int32_t)l, depth, miss);
-			}
+		seg_nodes(s, i, pc, pr, gc, gr, seen, &n_seen);
 		pc = gc;
 		pr = gr;
 	}
@@ -310,8 +367,8 @@ static int support(const rec_session *s, int r, int c, double z)
 static int fits_at(rec_session *s, double u, double v, double rad,
 		   int32_t label, double z, int32_t skip, int32_t *which)
 {
-	int gx0 = (int)floor((u - rad) / s->gcell), gx1 = (int)floor((u + rad) / s->gcell);
-	int gy0 = (int)floor((v - rad) / s->gcell), gy1 = (int)floor((v + rad) / s->gcell);
+	int gx0 = rec_ifloor((u - rad) / s->gcell), gx1 = rec_ifloor((u + rad) / s->gcell);
+	int gy0 = rec_ifloor((v - rad) / s->gcell), gy1 = rec_ifloor((v + rad) / s->gcell);
 	double best_dz = 1e30;
 	int gx, gy, n = 0;
 
@@ -465,10 +522,10 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	rad = s->o.search_px > 0 ? s->o.search_px : 0.45 * step;
 	if (rad < 2)
 		rad = 2;
-	gx0 = (int)floor((uv[0] - rad) / s->gcell);
-	gx1 = (int)floor((uv[0] + rad) / s->gcell);
-	gy0 = (int)floor((uv[1] - rad) / s->gcell);
-	gy1 = (int)floor((uv[1] + rad) / s->gcell);
+	gx0 = rec_ifloor((uv[0] - rad) / s->gcell);
+	gx1 = rec_ifloor((uv[0] + rad) / s->gcell);
+	gy0 = rec_ifloor((uv[1] - rad) / s->gcell);
+	gy1 = rec_ifloor((uv[1] + rad) / s->gcell);
 	gx0 = gx0 < 0 ? 0 : gx0;
 	gy0 = gy0 < 0 ? 0 : gy0;
 	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;

@@ -151,7 +151,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->thr_int, (size_t)width);
 	ALLOC(s->thr_i16, (size_t)width);
 	ALLOC(s->bg_rows, (size_t)s->nty * width);
-	ALLOC(s->mask, (size_t)width + 16);
+	ALLOC(s->mask, ((size_t)width + 63) / 64);
 	ALLOC(s->zero_row, (size_t)width);
 	s->run_cap = (size_t)width * height / 32;
 	if (s->run_cap < 16 * dot_cap)
