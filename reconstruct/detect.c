@@ -24,9 +24,52 @@
 #include <emmintrin.h>
 #endif
 
+typedef float rec_v4f __attribute__((vector_size(16)));
+typedef int32_t rec_v4i __attribute__((vector_size(16)));
+
+#define SELECT_SMALL 64
+
+/*
+ * The k-th smallest of n <= SELECT_SMALL values by counting ranks, four
+ * comparisons at a time: no data-dependent branch to mispredict, which
+ * on the short lists of detection (rings, neighbours) costs more than
+ * the O(n^2) comparisons.
+ */
+static float select_small(const float *a, size_t n, size_t k)
+{
+	rec_v4f v[SELECT_SMALL / 4];
+	const size_t nv = (n + 3) / 4;
+	size_t i, j;
+
+	for (j = 0; j < nv; j++)
+		v[j] = (rec_v4f){ INFINITY, INFINITY, INFINITY, INFINITY };
+	memcpy(v, a, n * sizeof(*a));
+	for (i = 0; i < n; i++) {
+		const rec_v4f x = { a[i], a[i], a[i], a[i] };
+		rec_v4i lt = { 0, 0, 0, 0 }, eq = { 0, 0, 0, 0 };
+		int32_t nlt, neq;
+
+		for (j = 0; j < nv; j++) {
+			/* comparisons give -1 (true) or 0 per lane */
+			lt -= v[j] < x;
+			eq -= v[j] == x;
+		}
+		nlt = lt[0] + lt[1] + lt[2] + lt[3];
+		neq = eq[0] + eq[1] + eq[2] + eq[3];
+		if (a[i] == INFINITY) /* the padding counted as equal */
+			neq -= (int32_t)(4 * nv - n);
+		if ((size_t)nlt <= k && k < (size_t)(nlt + neq))
+			return a[i];
+	}
+	return a[k]; /* NaN among the values: no order */
+}
+
 float rec_select(float *a, size_t n, size_t k)
 {
 	size_t lo = 0, hi = n - 1;
+
+	if (n <= SELECT_SMALL)
+		return select_small(a, n, k);
 
 	while (lo < hi) {
 		float pivot = a[lo + (hi - lo) / 2];
@@ -136,6 +179,35 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 	}
 }
 
+/*
+ * Median and median absolute deviation (unscaled) of n differences of
+ * 8-bit frames, integers in [-255, 255], by a histogram: the same values
+ * as selecting them, without the selection's unpredictable branches.
+ */
+static void tile_median_mad8(const float *v, size_t n, float *med, float *mad)
+{
+	uint16_t hist[511] = { 0 };
+	const size_t k = n / 2;
+	size_t i, c = 0;
+	int b, r;
+
+	for (i = 0; i < n; i++)
+		hist[(int)v[i] + 255]++;
+	for (b = 0; b < 510; b++) {
+		c += hist[b];
+		if (c > k)
+			break;
+	}
+	/* the k-th smallest |v - med|: the least r holding more than k values */
+	c = hist[b];
+	for (r = 0; c <= k && r < 511; ) {
+		r++;
+		c += (b - r >= 0 ? hist[b - r] : 0) + (b + r <= 510 ? hist[b + r] : 0);
+	}
+	*med = (float)(b - 255);
+	*mad = (float)r;
+}
+
 /* Background and noise of every tile, then the interpolated rows. */
 static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 {
@@ -156,10 +228,15 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 			if (!n) {
 				s->samp[n++] = px_diff(d, a, x0, y0);
 			}
-			med = rec_select(s->samp, n, n / 2);
-			for (i = 0; i < n; i++)
-				s->samp[i] = fabsf(s->samp[i] - med);
-			mad = rec_select(s->samp, n, n / 2) * 1.4826f;
+			if (d->depth == 8) {
+				tile_median_mad8(s->samp, n, &med, &mad);
+			} else {
+				med = rec_select(s->samp, n, n / 2);
+				for (i = 0; i < n; i++)
+					s->samp[i] = fabsf(s->samp[i] - med);
+				mad = rec_select(s->samp, n, n / 2);
+			}
+			mad *= 1.4826f;
 			if (mad < s->o.min_noise)
 				mad = (float)s->o.min_noise;
 			s->tile_bg[ty * s->ntx + tx] = med;
@@ -455,25 +532,29 @@ static void gauss_row(double t0, double inv, int n, double *w)
 	}
 }
 
+/* A window row's stride: a whole number of 4-float vectors. */
+#define WIN_STRIDE(W) (((W) + 3) & ~3)
+
 /*
- * Background-subtracted window of radius R around (cx, cy) into s->win,
- * minus the Gaussian models of blended neighbours (sub: n_sub quadruples
- * u, v, amplitude, sigma).
+ * Background-subtracted window of radius R around (cx, cy) into s->win
+ * (rows of WIN_STRIDE(2R + 1) floats, zero beyond the window and the
+ * image), minus the Gaussian models of blended neighbours (sub: n_sub
+ * quadruples u, v, amplitude, sigma).
  */
 static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 			int cx, int cy, int R, double b, const double *sub,
 			size_t n_sub)
 {
-	const int W = 2 * R + 1;
+	const int W = 2 * R + 1, WS = WIN_STRIDE(W);
 	int x, y;
 	size_t k;
 
 	for (y = 0; y < W; y++) {
 		int yy = cy - R + y;
-		float *row = s->win + (size_t)y * W;
+		float *row = s->win + (size_t)y * WS;
 
 		if (yy < 0 || yy >= s->h) {
-			for (x = 0; x < W; x++)
+			for (x = 0; x < WS; x++)
 				row[x] = 0;
 			continue;
 		}
@@ -483,18 +564,40 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 			int x1 = cx + R >= s->w ? s->w - 1 - (cx - R) : W - 1;
 			const float fb = (float)b;
 
-			for (x = 0; x < x0; x++)
-				row[x] = 0;
-			for (x = x1 + 1; x < W; x++)
-				row[x] = 0;
+			x = 0;
 			if (d->depth == 8) {
 				const uint8_t *pd = (const uint8_t *)d->data +
 						    (size_t)yy * d->stride + (cx - R);
 				const uint8_t *pa = a ? (const uint8_t *)a->data +
 							(size_t)yy * a->stride + (cx - R) :
 						      NULL;
+#ifdef __SSE2__
+				if (x0 == 0 && W <= 16 && cx - R + 16 <= s->w) {
+					/* 16 pixels at once, the lanes past the window zeroed below */
+					const __m128i z = _mm_setzero_si128();
+					const __m128 vb = _mm_set1_ps(fb);
+					__m128i vd = _mm_loadu_si128((const __m128i *)pd);
+					__m128i va = pa ? _mm_loadu_si128((const __m128i *)pa) : z;
+					__m128i lo = _mm_sub_epi16(_mm_unpacklo_epi8(vd, z),
+								   _mm_unpacklo_epi8(va, z));
+					__m128i hi = _mm_sub_epi16(_mm_unpackhi_epi8(vd, z),
+								   _mm_unpackhi_epi8(va, z));
+					__m128i q[4];
+					int j;
 
-				for (x = x0; x <= x1; x++)
+					q[0] = _mm_srai_epi32(_mm_unpacklo_epi16(lo, lo), 16);
+					q[1] = _mm_srai_epi32(_mm_unpackhi_epi16(lo, lo), 16);
+					q[2] = _mm_srai_epi32(_mm_unpacklo_epi16(hi, hi), 16);
+					q[3] = _mm_srai_epi32(_mm_unpackhi_epi16(hi, hi), 16);
+					for (j = 0; j < WS / 4; j++)
+						_mm_storeu_ps(row + 4 * j,
+							      _mm_sub_ps(_mm_cvtepi32_ps(q[j]), vb));
+					x = x1 + 1;
+				}
+#endif
+				for (; x < x0; x++)
+					row[x] = 0;
+				for (; x <= x1; x++)
 					row[x] = (float)((int)pd[x] - (pa ? (int)pa[x] : 0)) - fb;
 			} else {
 				const uint16_t *pd = (const uint16_t *)((const uint8_t *)d->data +
@@ -505,9 +608,13 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 							 (cx - R) :
 						       NULL;
 
-				for (x = x0; x <= x1; x++)
+				for (; x < x0; x++)
+					row[x] = 0;
+				for (; x <= x1; x++)
 					row[x] = (float)((int)pd[x] - (pa ? (int)pa[x] : 0)) - fb;
 			}
+			for (; x < WS; x++)
+				row[x] = 0;
 		}
 	}
 	for (k = 0; k < n_sub; k++) {
@@ -516,7 +623,7 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 		for (y = 0; y < W; y++) {
 			double dy = cy - R + y - q[1];
-			float *row = s->win + (size_t)y * W;
+			float *row = s->win + (size_t)y * WS;
 
 			if (dy * dy * inv > 12)
 				continue;
@@ -556,16 +663,32 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		size_t n = 0;
 
 		for (y = cy - Rr; y <= cy + Rr; y++) {
-			if (y < 0 || y >= s->h)
-				continue;
-			for (x = cx - Rr + ((y & 1) ^ (cx & 1)); x <= cx + Rr; x += 2) {
-				double r2 = (double)(x - cx) * (x - cx) +
-					    (double)(y - cy) * (y - cy);
+			const int xs = cx - Rr + ((y & 1) ^ (cx & 1)); /* every other pixel */
+			double dy2 = (double)(y - cy) * (y - cy), ho, hi;
+			int side;
 
-				if (x < 0 || x >= s->w || r2 < rin * rin ||
-				    r2 > rout * rout || n >= s->ring_cap)
-					continue;
-				s->ring[n++] = px_diff(d, a, x, y);
+			if (y < 0 || y >= s->h || dy2 > rout * rout)
+				continue;
+			/* the ring's row, either side: |x - cx| between about hi and ho */
+			ho = sqrt(rout * rout - dy2) + 1;
+			hi = dy2 < rin * rin ? sqrt(rin * rin - dy2) - 1 : -1;
+			for (side = -1; side <= 1; side += 2) {
+				const int hin = hi > 0 ? (int)hi : 0;
+				/* cx itself belongs to the left side only */
+				int xa = side < 0 ? cx - (int)ho : cx + (hin > 0 ? hin : 1);
+				int xb = side < 0 ? cx - hin : cx + (int)ho;
+				/* onto the sampling parity */
+				x = xs + ((xa - xs) / 2) * 2;
+				if (x < xa)
+					x += 2;
+				for (; x <= xb; x += 2) {
+					double r2 = (double)(x - cx) * (x - cx) + dy2;
+
+					if (x < 0 || x >= s->w || r2 < rin * rin ||
+					    r2 > rout * rout || n >= s->ring_cap)
+						continue;
+					s->ring[n++] = px_diff(d, a, x, y);
+				}
 			}
 		}
 		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
@@ -580,29 +703,57 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
 		double inv = 1.0 / (2 * sw * sw), M, du, dv;
-		int x, y;
+		const int WS = WIN_STRIDE(W), nv = WS / 4;
+		rec_v4f C0[WIN_STRIDE(REC_WIN_MAX) / 4], C1[WIN_STRIDE(REC_WIN_MAX) / 4];
+		rec_v4f C2[WIN_STRIDE(REC_WIN_MAX) / 4];
+		float c0[WIN_STRIDE(REC_WIN_MAX)], c1[WIN_STRIDE(REC_WIN_MAX)];
+		float c2[WIN_STRIDE(REC_WIN_MAX)];
+		int x, y, k;
 
 		gauss_row(cx - R - u, inv, W, wx);
 		gauss_row(cy - R - v, inv, W, wy);
-		S0 = 0;
+		/*
+		 * The weighted moments, separably: the window's columns
+		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then
+		 * those columns weighted by wx, wx dx, wx dx^2.
+		 */
+		for (k = 0; k < nv; k++)
+			C0[k] = C1[k] = C2[k] = (rec_v4f){ 0, 0, 0, 0 };
 		for (y = 0; y < W; y++) {
-			const float *row = s->win + (size_t)y * W;
-			double dy = cy - R + y - v, r0 = 0, r1 = 0, r2 = 0;
+			const float *row = s->win + (size_t)y * WS;
+			double dy = cy - R + y - v;
+			float f0, f1, f2;
+			rec_v4f w0, w1, w2;
 
 			if (wy[y] < 1e-6)
 				continue;
-			for (x = 0; x < W; x++) {
-				double dx = cx - R + x - u, t = row[x] * wx[x];
+			f0 = (float)wy[y];
+			f1 = (float)(wy[y] * dy);
+			f2 = (float)(wy[y] * dy * dy);
+			w0 = (rec_v4f){ f0, f0, f0, f0 };
+			w1 = (rec_v4f){ f1, f1, f1, f1 };
+			w2 = (rec_v4f){ f2, f2, f2, f2 };
+			for (k = 0; k < nv; k++) {
+				rec_v4f r;
 
-				r0 += t;
-				r1 += t * dx;
-				r2 += t * dx * dx;
+				memcpy(&r, row + 4 * k, sizeof(r));
+				C0[k] += w0 * r;
+				C1[k] += w1 * r;
+				C2[k] += w2 * r;
 			}
-			S0 += wy[y] * r0;
-			S1x += wy[y] * r1;
-			Sxx += wy[y] * r2;
-			S1y += wy[y] * r0 * dy;
-			Syy += wy[y] * r0 * dy * dy;
+		}
+		memcpy(c0, C0, (size_t)WS * sizeof(float));
+		memcpy(c1, C1, (size_t)WS * sizeof(float));
+		memcpy(c2, C2, (size_t)WS * sizeof(float));
+		S0 = 0;
+		for (x = 0; x < W; x++) {
+			double dx = cx - R + x - u, t = wx[x] * c0[x];
+
+			S0 += t;
+			S1x += t * dx;
+			Sxx += t * dx * dx;
+			S1y += wx[x] * c1[x];
+			Syy += wx[x] * c2[x];
 		}
 		if (S0 <= 0)
 			return -1;

@@ -166,7 +166,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->comp_mark, dot_cap);
 	ALLOC(s->dot_group, dot_cap);
 	ALLOC(s->dot_amp, dot_cap);
-	ALLOC(s->win, (size_t)REC_WIN_MAX * REC_WIN_MAX);
+	ALLOC(s->win, (size_t)REC_WIN_MAX * ((REC_WIN_MAX + 3) & ~3));
 	ALLOC(s->dots, dot_cap);
 	s->gcell = 16;
 	s->gw = (width + s->gcell - 1) / s->gcell;
