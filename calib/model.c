@@ -246,11 +246,57 @@ static void distort_norm(const double dist[5], double x, double y, double out[2]
 	out[1] = y * radial + dist[2] * (r2 + 2 * y * y) + 2 * dist[3] * x * y;
 }
 
-/* Normalised distorted coordinates -> normalised ideal ones (fixed point + Newton). */
+/*
+ * Newton's method with the analytic Jacobian of distort_norm, from the
+ * distorted point: converges in three or four steps where the model is
+ * invertible. 0 and the point, or -1 if it does not converge (strong
+ * distortion far out: undistort_norm takes the slower, surer way).
+ */
+static int undistort_newton(const double dist[5], double xd, double yd,
+			    double out[2])
+{
+	const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3];
+	const double k3 = dist[4];
+	double x = xd, y = yd;
+	int it;
+
+	for (it = 0; it < 12; it++) {
+		double r2 = x * x + y * y;
+		double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+		double D = k1 + r2 * (2 * k2 + 3 * k3 * r2); /* d radial / d r2 */
+		double fx = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+		double fy = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+		double ex = fx - xd, ey = fy - yd;
+		double j00 = radial + 2 * D * x * x + 2 * p1 * y + 6 * p2 * x;
+		double j01 = 2 * D * x * y + 2 * p1 * x + 2 * p2 * y;
+		double j10 = j01;
+		double j11 = radial + 2 * D * y * y + 6 * p1 * y + 2 * p2 * x;
+		double det = j00 * j11 - j01 * j10;
+
+		if (fabs(ex) <= 1e-15 && fabs(ey) <= 1e-15) {
+			out[0] = x;
+			out[1] = y;
+			return 0;
+		}
+		if (!(fabs(det) > 1e-12) || radial <= 0)
+			return -1;
+		x -= (j11 * ex - j01 * ey) / det;
+		y -= (-j10 * ex + j00 * ey) / det;
+	}
+	return -1;
+}
+
+/*
+ * Normalised distorted coordinates -> normalised ideal ones: Newton, or
+ * where it fails the fixed point iteration polished by Newton steps.
+ */
 static void undistort_norm(const double dist[5], double xd, double yd, double out[2])
 {
 	double x = xd, y = yd, d[2];
 	int it;
+
+	if (!undistort_newton(dist, xd, yd, out))
+		return;
 
 	for (it = 0; it < 200; it++) {
 		double r2 = x * x + y * y;

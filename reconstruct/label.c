@@ -29,7 +29,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define N_SAMPLES 16      /* samples of a camera ray over the depth range */
+/*
+ * Samples of a camera ray over the depth range, evenly spaced in inverse
+ * depth (so evenly along its image in the grid). The image of a 3-D line
+ * is a straight line but for the projector's distortion, which moves it
+ * by well under 0.1 grid units anywhere in the grid: the chords between
+ * the samples stay within a few hundredths of the curve, far inside
+ * GRID_TOL (and the rays' miss decides the candidates anyway).
+ */
+#define N_SAMPLES 6
 #define GRID_TOL 0.2      /* grid units from the projected camera ray */
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
@@ -307,8 +315,9 @@ static void dot_cands(rec_session *s, size_t i)
 	if (dc[2] <= 1e-9)
 		return;
 	for (k = 0; k < N_SAMPLES; k++) {
-		double z = s->o.depth_min + (s->o.depth_max - s->o.depth_min) *
-						    k / (N_SAMPLES - 1);
+		double z = 1.0 / (1.0 / s->o.depth_min +
+				  (1.0 / s->o.depth_max - 1.0 / s->o.depth_min) *
+					  k / (N_SAMPLES - 1));
 		double sc = (z - c0[2]) / dc[2], xc[3], gc, gr;
 
 		xc[0] = c0[0] + sc * dc[0];
