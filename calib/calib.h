@@ -183,6 +183,13 @@ void calib_camera_ray(const calib_station *st, double u, double v,
 int calib_station_project(const calib_station *st, const double xs[3],
 			  double uv[2]);
 
+/*
+ * Projects a camera-frame point to the (distorted) camera image.
+ * Returns CALIB_E_RANGE if the point is not in front of the camera.
+ */
+int calib_camera_project(const calib_camera *cam, const double xc[3],
+			 double uv[2]);
+
 /* Station <-> camera frame. */
 void calib_station_to_camera(const calib_station *st, const double xs[3],
 			     double xc[3]);

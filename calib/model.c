@@ -492,16 +492,22 @@ void calib_camera_ray(const calib_station *st, double u, double v,
 	m3_mul_v(st->station_R, d, dir);
 }
 
+int calib_camera_project(const calib_camera *cam, const double xc[3],
+			 double uv[2])
+{
+	if (!(xc[2] > 1e-9))
+		return CALIB_E_RANGE;
+	model_project(cam->K, cam->dist, xc, uv);
+	return 0;
+}
+
 int calib_station_project(const calib_station *st, const double xs[3],
 			  double uv[2])
 {
 	double xc[3];
 
 	calib_station_to_camera(st, xs, xc);
-	if (!(xc[2] > 1e-9))
-		return CALIB_E_RANGE;
-	model_project(st->camera.K, st->camera.dist, xc, uv);
-	return 0;
+	return calib_camera_project(&st->camera, xc, uv);
 }
 
 /* Pinhole projector ray in the camera frame. */

@@ -375,7 +375,38 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 			ylerp(s, y < s->h - 4 ? y + 4 : y, &ta, &tb, &f);
 			A = s->thr_rows + (size_t)ta * w;
 			B = s->thr_rows + (size_t)tb * w;
-			for (x = 0; x < w; x++) {
+			x = 0;
+#ifdef __SSE2__
+			if (d->depth == 8) {
+				/*
+				 * 8 at a time; 8-bit differences lie in
+				 * [-255, 255], so saturating at 16 bits loses
+				 * nothing
+				 */
+				const __m128 vf = _mm_set1_ps(f), vg = _mm_set1_ps(1 - f);
+				const __m128 lim = _mm_set1_ps(1e9f), nlim = _mm_set1_ps(-1e9f);
+
+				for (; x + 8 <= w; x += 8) {
+					__m128i q[2];
+					int j;
+
+					for (j = 0; j < 2; j++) {
+						__m128 t = _mm_add_ps(_mm_mul_ps(vg, _mm_loadu_ps(A + x + 4 * j)),
+								      _mm_mul_ps(vf, _mm_loadu_ps(B + x + 4 * j)));
+						__m128i ti;
+
+						t = _mm_max_ps(_mm_min_ps(t, lim), nlim);
+						ti = _mm_cvttps_epi32(t);
+						/* floor: one less where truncation went up */
+						q[j] = _mm_add_epi32(ti, _mm_castps_si128(
+									 _mm_cmplt_ps(t, _mm_cvtepi32_ps(ti))));
+					}
+					_mm_storeu_si128((__m128i *)(s->thr_i16 + x),
+							 _mm_packs_epi32(q[0], q[1]));
+				}
+			}
+#endif
+			for (; x < w; x++) {
 				float t = (1 - f) * A[x] + f * B[x];
 				int32_t ti;
 
@@ -383,8 +414,8 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 				ti = (int32_t)t;
 				ti -= t < (float)ti; /* floor */
 				s->thr_int[x] = ti;
-				s->thr_i16[x] = (int16_t)(ti > 32000 ? 32000 :
-							  ti < -32000 ? -32000 : ti);
+				s->thr_i16[x] = (int16_t)(ti > 32767 ? 32767 :
+							  ti < -32768 ? -32768 : ti);
 			}
 		}
 		row_mask(d, a, y, w, s->thr_i16, s->thr_int, s->mask);

@@ -103,9 +103,11 @@ struct rec_session {
 	int rows, cols;
 	size_t n_labels;
 	int use_rays;         /* projector rays from the ray table (where valid) */
-	double *pray;         /* n_labels x 6: projector ray origin, dir (station) */
+	double *pray;         /* n_labels x 6: projector ray origin, dir (camera frame) */
+	double *pray_c;       /* n_labels x 6: the ray predictions use, camera frame */
+	uint8_t *pray_c_ok;   /* n_labels */
 	uint8_t *pray_ok;
-	double *cray;         /* dot_cap x 6: camera ray of each dot (station) */
+	double *cray;         /* dot_cap x 6: camera ray of each dot (camera frame) */
 	int32_t *label_dot;   /* n_labels: dot index or -1 */
 	float *label_depth;   /* n_labels: depth of the labelled dot */
 	int32_t *comp_of;     /* dot_cap: lattice component */

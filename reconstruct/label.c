@@ -42,6 +42,19 @@
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
 
+/* A station-frame ray (o, d) into the camera frame, into q[0..5]. */
+static void ray_to_camera(const calib_station *st, const double o[3],
+			  const double d[3], double q[6])
+{
+	double o1[3] = { o[0] + d[0], o[1] + d[1], o[2] + d[2] };
+	int k;
+
+	calib_station_to_camera(st, o, q);
+	calib_station_to_camera(st, o1, q + 3);
+	for (k = 0; k < 3; k++)
+		q[3 + k] -= q[k];
+}
+
 int rec_label_alloc(rec_session *s)
 {
 	const calib_station *st = s->st;
@@ -53,6 +66,8 @@ int rec_label_alloc(rec_session *s)
 	s->n_labels = (size_t)s->rows * s->cols;
 	s->pray = calloc(s->n_labels * 6, sizeof(*s->pray));
 	s->pray_ok = calloc(s->n_labels, 1);
+	s->pray_c = calloc(s->n_labels * 6, sizeof(*s->pray_c));
+	s->pray_c_ok = calloc(s->n_labels, 1);
 	s->label_dot = calloc(s->n_labels, sizeof(*s->label_dot));
 	s->label_depth = calloc(s->n_labels, sizeof(*s->label_depth));
 	s->cray = calloc(cap * 6, sizeof(*s->cray));
@@ -65,7 +80,8 @@ int rec_label_alloc(rec_session *s)
 	s->n_cand = calloc(cap, 1);
 	s->miss_region = calloc((size_t)((s->rows + 7) / 8 + 1) * ((s->cols + 7) / 8 + 1),
 				sizeof(*s->miss_region));
-	if (!s->pray || !s->pray_ok || !s->label_dot || !s->label_depth ||
+	if (!s->pray || !s->pray_ok || !s->pray_c || !s->pray_c_ok ||
+	    !s->label_dot || !s->label_depth ||
 	    !s->cray || !s->comp_of || !s->dot_depth || !s->dot_miss ||
 	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand || !s->miss_region)
 		return -ENOMEM;
@@ -80,14 +96,27 @@ int rec_label_alloc(rec_session *s)
 			st->figures.holdout_rays_mm < st->figures.holdout_model_mm));
 	for (i = 0; i < s->n_labels; i++) {
 		int r = (int)(i / s->cols), c = (int)(i % s->cols);
+		double o[3], d[3];
 
+		/* triangulation's rays, camera frame (depth is z there) */
 		if (s->use_rays)
-			ret = calib_projector_ray(st, r, c, s->pray + 6 * i,
-						  s->pray + 6 * i + 3);
+			ret = calib_projector_ray(st, r, c, o, d);
 		else
-			ret = calib_projector_ray_model(st, r, c, s->pray + 6 * i,
-							s->pray + 6 * i + 3);
+			ret = calib_projector_ray_model(st, r, c, o, d);
 		s->pray_ok[i] = ret == 0;
+		if (!ret)
+			ray_to_camera(st, o, d, s->pray + 6 * i);
+		/*
+		 * Predictions (calib_dot_predict's ray: the table where valid,
+		 * else the model), kept in the camera frame where depth is z
+		 */
+		{
+			double o[3], d[3];
+
+			s->pray_c_ok[i] = calib_projector_ray(st, r, c, o, d) == 0;
+			if (s->pray_c_ok[i])
+				ray_to_camera(st, o, d, s->pray_c + 6 * i);
+		}
 	}
 	if (s->st->projector.marker_row < 0 ||
 	    s->st->projector.marker_row >= s->rows ||
@@ -101,6 +130,8 @@ void rec_label_free(rec_session *s)
 {
 	free(s->pray);
 	free(s->pray_ok);
+	free(s->pray_c);
+	free(s->pray_c_ok);
 	free(s->label_dot);
 	free(s->label_depth);
 	free(s->cray);
@@ -137,20 +168,39 @@ static int proj_grid(const calib_projector *p, const double xc[3], double *col,
 	return 0;
 }
 
+/*
+ * Where label l appears in the image at camera depth z (calib_dot_predict
+ * on the session's camera-frame rays). 0, or -1 out of reach.
+ */
+static int predict(const rec_session *s, size_t l, double z, double uv[2])
+{
+	const double *o = s->pray_c + 6 * l, *d = o + 3;
+	double t, x[3];
+
+	if (!s->pray_c_ok[l] || fabs(d[2]) < 1e-12 || !(z > 0))
+		return -1;
+	t = (z - o[2]) / d[2];
+	if (t < 0)
+		return -1;
+	x[0] = o[0] + t * d[0];
+	x[1] = o[1] + t * d[1];
+	x[2] = z;
+	return calib_camera_project(&s->st->camera, x, uv);
+}
+
 /* Triangulates dot i with label l: miss (mm, < 0 if parallel), depth, xyz. */
 static double tri(const rec_session *s, size_t i, size_t l, double *depth,
 		  double xs[3])
 {
-	double x[3], xc[3], miss;
+	double x[3], miss;
 
 	miss = rec_rays_midpoint(s->cray + 6 * i, s->cray + 6 * i + 3,
 				 s->pray + 6 * l, s->pray + 6 * l + 3, x);
 	if (miss < 0)
 		return -1;
-	calib_station_to_camera(s->st, x, xc);
-	*depth = xc[2];
+	*depth = x[2];
 	if (xs)
-		memcpy(xs, x, sizeof(x));
+		calib_camera_to_station(s->st, x, xs);
 	return miss;
 }
 
@@ -195,8 +245,7 @@ static void camera_rays(rec_session *s)
 
 		calib_camera_undistort(&st->camera, uv, 1, uv);
 		calib_camera_ray(st, uv[0], uv[1], o, d);
-		memcpy(s->cray + 6 * i, o, sizeof(o));
-		memcpy(s->cray + 6 * i + 3, d, sizeof(d));
+		ray_to_camera(st, o, d, s->cray + 6 * i);
 		s->n_cand[i] = CAND_LAZY;
 	}
 }
@@ -297,21 +346,14 @@ static void dot_cands(rec_session *s, size_t i)
 	const calib_station *st = s->st;
 	const calib_projector *p = &st->projector;
 	const double *o = s->cray + 6 * i, *d = s->cray + 6 * i + 3;
-	double c0[3], c1[3], dc[3], pc = 0, pr = 0;
+	const double *c0 = o, *dc = d;
+	double pc = 0, pr = 0;
 	int32_t seen[SEEN_MAX];
 	int k, have = 0, n_seen = 0;
 
 	if (s->n_cand[i] != CAND_LAZY)
 		return;
 	s->n_cand[i] = 0;
-	{
-		double o1[3] = { o[0] + d[0], o[1] + d[1], o[2] + d[2] };
-
-		calib_station_to_camera(st, o, c0);
-		calib_station_to_camera(st, o1, c1);
-	}
-	for (k = 0; k < 3; k++)
-		dc[k] = c1[k] - c0[k];
 	if (dc[2] <= 1e-9)
 		return;
 	for (k = 0; k < N_SAMPLES; k++) {
@@ -427,7 +469,7 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
 	int r = l / s->cols, c = l % s->cols, k, n = 0;
 	double uv0[2];
 
-	if (calib_dot_predict(s->st, r, c, z, uv0, NULL))
+	if (predict(s, (size_t)r * s->cols + c, z, uv0))
 		return 0;
 	for (k = 0; k < 4; k++) {
 		int rr = r + nb4[k][0], cc = c + nb4[k][1];
@@ -435,7 +477,7 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
 
 		if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
 			continue;
-		if (calib_dot_predict(s->st, rr, cc, z, uv, NULL))
+		if (predict(s, (size_t)rr * s->cols + cc, z, uv))
 			continue;
 		rad = s->o.search_px > 0 ? s->o.search_px :
 					   0.45 * hypot(uv[0] - uv0[0], uv[1] - uv0[1]);
@@ -525,7 +567,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 			zp = zd + dz;
 		}
 	}
-	if (calib_dot_predict(s->st, rn, cn, zp, uv, NULL))
+	if (predict(s, ln, zp, uv))
 		return -1;
 	step = hypot(uv[0] - s->dots[i].u, uv[1] - s->dots[i].v);
 	rad = s->o.search_px > 0 ? s->o.search_px : 0.45 * step;
