@@ -41,6 +41,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "surface/internal.h"
 #include "surface/surface.h"
@@ -108,6 +111,10 @@ struct surf_mclain {
 	surf_tri *tris;
 	size_t n_tris, cap, bound;
 	size_t bound_lines; /* lines closed with no point: Boundary lines */
+
+	/* the float key search may be used (unconstrained, coordinates
+	 * within +-2^100: its error bounds hold) */
+	int keyed;
 
 	/* constrained mode */
 	int constrained;
@@ -368,6 +375,10 @@ static void grid_fill(surf_mclain *m, const surf_point *pts, size_t n)
 		m->xy[2 * pos] = p->x;
 		m->xy[2 * pos + 1] = p->y;
 	}
+	/* the pad after the last point (read by scan_cell_key): NaN, which
+	 * no test accepts */
+	m->xy[2 * n] = NAN;
+	m->xy[2 * n + 1] = NAN;
 	/* cstart[c] now holds the end of c: shift back to starts. */
 	for (size_t c = n_cells; c > 0; c--)
 		m->cstart[c] = m->cstart[c - 1];
@@ -558,7 +569,40 @@ typedef struct search {
 	int has_circ; /* the best point's circle, for pruning cells */
 	double ccx, ccy, cr, cm;
 	double rout2, rin2; /* surely outside beyond, surely inside within */
+#if defined(__SSE2__)
+	/* the float key search (scan_cell_key), two lanes */
+	__m128d kux, kuy, kvx, kvy, kex, key; /* u, v, v - u */
+	__m128d kt, kb;	  /* per lane: least key, its point (-1: none) */
+	__m128d kl1, kl2; /* per lane: the two least lower ends */
+	__m128d kn;	  /* per lane: a point too near the line (all ones) */
+	__m128d k01, k22;
+#endif
 } search;
+
+/* Nonzero when cell (ci, cj) can be skipped: wholly right of the line, or
+ * beyond the best circle (both tested on the cell widened by 1 %, which
+ * covers all rounding of these tests). */
+static ALWAYS_INLINE int cell_skip(const surf_mclain *m, const search *s,
+				   int ci, int cj)
+{
+	double cw = m->cw, ch = m->ch;
+
+	if (!s->cell_tests)
+		return 0;
+	/* the corner's side value, linear in (ci, cj) */
+	if (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0)
+		return 1;
+	if (s->has_circ) {
+		double x0 = m->x0 + (ci - 0.01) * cw, x1 = x0 + 1.02 * cw;
+		double y0 = m->y0 + (cj - 0.01) * ch, y1 = y0 + 1.02 * ch;
+		double ex = dmax(dmax(x0 - s->ccx, s->ccx - x1), 0.0);
+		double ey = dmax(dmax(y0 - s->ccy, s->ccy - y1), 0.0);
+
+		if (ex * ex + ey * ey > s->cr * s->cr)
+			return 1;
+	}
+	return 0;
+}
 
 static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 {
@@ -567,27 +611,8 @@ static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 
 	if (m->cstart[c] == end)
 		return;
-	/* Skip a cell wholly right of the line: test its corner furthest to
-	 * the left, on the cell widened by 1 % (covers all rounding). */
-	if (s->cell_tests) {
-		double cw = m->cw, ch = m->ch;
-
-		/* the corner's side value, linear in (ci, cj) */
-		if (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0)
-			return;
-		/* Skip a cell the best circle does not reach. */
-		if (s->has_circ) {
-			double x0 = m->x0 + (ci - 0.01) * cw, x1 = x0 + 1.02 * cw;
-			double y0 = m->y0 + (cj - 0.01) * ch, y1 = y0 + 1.02 * ch;
-			double ex = x0 > s->ccx ? x0 - s->ccx :
-				    s->ccx > x1 ? s->ccx - x1 : 0.0;
-			double ey = y0 > s->ccy ? y0 - s->ccy :
-				    s->ccy > y1 ? s->ccy - y1 : 0.0;
-
-			if (ex * ex + ey * ey > s->cr * s->cr)
-				return;
-		}
-	}
+	if (cell_skip(m, s, ci, cj))
+		return;
 
 	for (uint32_t q = m->cstart[c]; q < end; q++) {
 		const double *pq = m->xy + 2 * (size_t)q;
@@ -640,6 +665,170 @@ static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 	}
 }
 
+#if defined(__SSE2__)
+#define HAVE_KEY_SEARCH 1
+/*
+ * The float key search. For a point p strictly left of u->v the circle
+ * through u, v, p has its centre at signed distance |uv| t / 2 from the
+ * line, t = (p - u).(p - v) / cross(v - u, p - u): the least t is the
+ * point sought (the same order as the in-circle test). Every point of a
+ * cell is taken, two at a time, without a data-dependent branch: num and
+ * den in floats with their permanents Pn, Pd (|num - N| <= 5 u Pn,
+ * |den - D| <= 5 u Pd for the exact N, D; u = 2^-53; plus underflow, the
+ * coordinates being within 2^100). A point counts only when
+ * den > 2^-40 Pd + 2^-800 (surely left, the relative error of den below
+ * 2^-10); then t = num / den is within
+ *   err = 2^-49 ((Pn + |t| Pd) / den + |t|)  (+ 2^-200 for underflow)
+ * of the exact key. Per lane the search keeps the least t and its point,
+ * and the two least lower ends t - err; a point with |den| <= 2^-40 Pd +
+ * 2^-800 (too near the line to tell) makes the search unsure. The winner b
+ * is exact when nothing was unsure and the second least lower end exceeds
+ * b's upper end (+ 2^-199): every other point then has a larger exact key.
+ * Otherwise the line is searched again by the exact path (scan_cell).
+ * u and v are NaN during this search: no test accepts NaN.
+ */
+static ALWAYS_INLINE void scan_range_key(surf_mclain *m, search *s,
+					 uint32_t q0, uint32_t end)
+{
+	const __m128d absm =
+		_mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+	const __m128d inf = _mm_set1_pd(INFINITY);
+	const __m128d c40 = _mm_set1_pd(0x1p-40), c800 = _mm_set1_pd(0x1p-800);
+	const __m128d c49 = _mm_set1_pd(0x1p-49), one = _mm_set1_pd(1.0);
+	__m128d vt = s->kt, vb = s->kb, vl1 = s->kl1, vl2 = s->kl2;
+	__m128d vn = s->kn, vq, ve;
+
+	/* an odd range's last pair reads the next point too (another cell's,
+	 * or the pad after the last): its lane is masked off (q >= end) */
+	vq = _mm_add_pd(_mm_set1_pd((double)q0), s->k01);
+	ve = _mm_set1_pd((double)end);
+	for (uint32_t q = q0; q < end; q += 2) {
+		__m128d A = _mm_loadu_pd(m->xy + 2 * (size_t)q);
+		__m128d B = _mm_loadu_pd(m->xy + 2 * (size_t)q + 2);
+		__m128d X = _mm_unpacklo_pd(A, B), Y = _mm_unpackhi_pd(A, B);
+		__m128d ax = _mm_sub_pd(X, s->kux), ay = _mm_sub_pd(Y, s->kuy);
+		__m128d bx = _mm_sub_pd(X, s->kvx), by = _mm_sub_pd(Y, s->kvy);
+		__m128d nx = _mm_mul_pd(ax, bx), ny = _mm_mul_pd(ay, by);
+		__m128d num = _mm_add_pd(nx, ny);
+		__m128d pn = _mm_add_pd(_mm_and_pd(nx, absm),
+					_mm_and_pd(ny, absm));
+		__m128d dl = _mm_mul_pd(s->kex, ay), dr = _mm_mul_pd(s->key, ax);
+		__m128d den = _mm_sub_pd(dl, dr);
+		__m128d pd = _mm_add_pd(_mm_and_pd(dl, absm),
+					_mm_and_pd(dr, absm));
+		__m128d thr = _mm_add_pd(_mm_mul_pd(pd, c40), c800);
+		__m128d in = _mm_cmplt_pd(vq, ve);
+		__m128d left = _mm_and_pd(_mm_cmpgt_pd(den, thr), in);
+		__m128d near = _mm_and_pd(
+			_mm_cmple_pd(_mm_and_pd(den, absm), thr), in);
+		__m128d rden = _mm_div_pd(one, den);
+		__m128d t = _mm_mul_pd(num, rden);
+		__m128d at = _mm_and_pd(t, absm);
+		__m128d err = _mm_mul_pd(
+			_mm_add_pd(_mm_mul_pd(_mm_add_pd(pn, _mm_mul_pd(at, pd)),
+					      rden),
+				   at),
+			c49);
+		__m128d tl = _mm_or_pd(_mm_and_pd(left, t),
+				       _mm_andnot_pd(left, inf));
+		__m128d lo = _mm_or_pd(_mm_and_pd(left, _mm_sub_pd(t, err)),
+				       _mm_andnot_pd(left, inf));
+		__m128d better = _mm_cmplt_pd(tl, vt);
+
+		vn = _mm_or_pd(vn, near);
+		vt = _mm_min_pd(tl, vt);
+		vb = _mm_or_pd(_mm_and_pd(better, vq), _mm_andnot_pd(better, vb));
+		vl2 = _mm_min_pd(vl2, _mm_max_pd(vl1, lo));
+		vl1 = _mm_min_pd(vl1, lo);
+		vq = _mm_add_pd(vq, s->k22);
+	}
+	s->kt = vt;
+	s->kb = vb;
+	s->kl1 = vl1;
+	s->kl2 = vl2;
+	s->kn = vn;
+}
+
+static ALWAYS_INLINE void scan_cell_key(surf_mclain *m, search *s, int ci,
+					int cj)
+{
+	size_t c = cell_index(m, ci, cj);
+	uint32_t q0 = m->cstart[c], end = m->cstart[c + 1];
+
+	if (q0 == end || cell_skip(m, s, ci, cj))
+		return;
+	scan_range_key(m, s, q0, end);
+}
+
+static void key_start(search *s)
+{
+	s->kux = _mm_set1_pd(s->pu[0]);
+	s->kuy = _mm_set1_pd(s->pu[1]);
+	s->kvx = _mm_set1_pd(s->pv[0]);
+	s->kvy = _mm_set1_pd(s->pv[1]);
+	s->kex = _mm_set1_pd(s->dx);
+	s->key = _mm_set1_pd(s->dy);
+	s->kt = s->kl1 = s->kl2 = _mm_set1_pd(INFINITY);
+	s->kb = _mm_set1_pd(-1.0);
+	s->kn = _mm_setzero_pd();
+	s->k01 = _mm_set_pd(1.0, 0.0);
+	s->k22 = _mm_set1_pd(2.0);
+}
+
+/* The best point so far (the lanes merged), or SURF_NONE. */
+static ALWAYS_INLINE uint32_t key_best(const search *s)
+{
+	double t[2], b[2];
+	int k;
+
+	_mm_storeu_pd(t, s->kt);
+	_mm_storeu_pd(b, s->kb);
+	k = t[1] < t[0];
+	return b[k] >= 0.0 ? (uint32_t)b[k] : SURF_NONE;
+}
+
+/* The interval [lo, hi] of the key of p, as scan_cell_key bounds it. */
+static void key_interval(const search *s, const double *pq, double *lo,
+			 double *hi)
+{
+	double ax = pq[0] - s->pu[0], ay = pq[1] - s->pu[1];
+	double bx = pq[0] - s->pv[0], by = pq[1] - s->pv[1];
+	double nx = ax * bx, ny = ay * by;
+	double num = nx + ny, pn = fabs(nx) + fabs(ny);
+	double dl = s->dx * ay, dr = s->dy * ax;
+	double den = dl - dr, pd = fabs(dl) + fabs(dr);
+	double rden = 1.0 / den;
+	double t = num * rden, at = fabs(t);
+	double err = ((pn + at * pd) * rden + at) * 0x1p-49;
+
+	*lo = t - err;
+	*hi = t + err;
+}
+
+/* Nonzero when the key search's winner b is certain (see scan_cell_key). */
+static int key_certain(const search *s, const double *pb)
+{
+	double l1[2], l2[2], nr[2], lo, hi, second;
+	uint64_t w0, w1;
+
+	_mm_storeu_pd(l1, s->kl1);
+	_mm_storeu_pd(l2, s->kl2);
+	_mm_storeu_pd(nr, s->kn);
+	memcpy(&w0, &nr[0], 8);
+	memcpy(&w1, &nr[1], 8);
+	if (w0 | w1)
+		return 0;
+	if (!pb)
+		return 1;
+	/* the second least of the lanes' two least lower ends */
+	second = dmin(dmax(l1[0], l1[1]), dmin(l2[0], l2[1]));
+	key_interval(s, pb, &lo, &hi);
+	return second > hi + 0x1p-199;
+}
+#else
+#define HAVE_KEY_SEARCH 0
+#endif
+
 static inline int in_range(int x, int lo, int hi)
 {
 	return x >= lo && x <= hi;
@@ -649,7 +838,11 @@ static inline int in_range(int x, int lo, int hi)
  * Find point(s) for line u->v (Appendix A.1, part 2). Returns the number
  * of optimal points, in m->ties (0: none, the line is a boundary line).
  */
-static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
+#define FIND_UNSURE SIZE_MAX
+
+static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
+					   uint32_t v, const double *pu,
+					   const double *pv, int keyed)
 {
 	search s;
 	box lim;
@@ -657,8 +850,8 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 
 	s.u = u;
 	s.v = v;
-	s.pu = m->xy + 2 * (size_t)u;
-	s.pv = m->xy + 2 * (size_t)v;
+	s.pu = pu;
+	s.pv = pv;
 	s.best = SURF_NONE;
 	s.best_orient = 0.0;
 	s.n_ties = 0;
@@ -666,10 +859,15 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	s.ccx = s.ccy = s.cr = s.cm = s.rout2 = s.rin2 = 0.0;
 	s.dx = s.pv[0] - s.pu[0];
 	s.dy = s.pv[1] - s.pu[1];
+#if HAVE_KEY_SEARCH
+	if (keyed)
+		key_start(&s);
+#endif
 	/* the corner of cell (ci, cj) furthest to the left of u->v, on the
 	 * cell widened by 1 % (which covers all rounding of this test):
 	 * x = x0 + (ci + ox) cw, y = y0 + (cj + oy) ch */
 	s.cell_tests = m->ix > 0.0 && m->iy > 0.0;
+	s.hp_k = s.hp_a = s.hp_b = 0.0;
 	if (s.cell_tests) {
 		double ox = s.dy < 0.0 ? 1.01 : -0.01;
 		double oy = s.dx > 0.0 ? 1.01 : -0.01;
@@ -688,6 +886,17 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) +
 			       0.55 * (s.pv[0] - s.pu[0]));
 
+#if HAVE_KEY_SEARCH
+#define SCAN(m_, s_, i_, j_)                                                  \
+	do {                                                                  \
+		if (keyed)                                                    \
+			scan_cell_key(m_, s_, i_, j_);                        \
+		else                                                          \
+			scan_cell(m_, s_, i_, j_);                            \
+	} while (0)
+#else
+#define SCAN(m_, s_, i_, j_) scan_cell(m_, s_, i_, j_)
+#endif
 	for (int R = 0;; R++) {
 		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
 		int a, b;
@@ -698,20 +907,39 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		b = ihi < lim.i1 ? ihi : lim.i1;
 		if (in_range(jlo, lim.j0, lim.j1))
 			for (int i = a; i <= b; i++)
-				scan_cell(m, &s, i, jlo);
+				SCAN(m, &s, i, jlo);
 		if (R > 0 && in_range(jhi, lim.j0, lim.j1))
 			for (int i = a; i <= b; i++)
-				scan_cell(m, &s, i, jhi);
+				SCAN(m, &s, i, jhi);
 		/* left and right columns, without the corners */
 		a = jlo + 1 > lim.j0 ? jlo + 1 : lim.j0;
 		b = jhi - 1 < lim.j1 ? jhi - 1 : lim.j1;
 		if (R > 0 && in_range(ilo, lim.i0, lim.i1))
 			for (int j = a; j <= b; j++)
-				scan_cell(m, &s, ilo, j);
+				SCAN(m, &s, ilo, j);
 		if (R > 0 && in_range(ihi, lim.i0, lim.i1))
 			for (int j = a; j <= b; j++)
-				scan_cell(m, &s, ihi, j);
+				SCAN(m, &s, ihi, j);
 
+#if HAVE_KEY_SEARCH
+		if (keyed) {
+			uint32_t b = key_best(&s);
+
+			s.changed = b != s.best;
+			if (s.changed) {
+				const double *pb = m->xy + 2 * (size_t)b;
+
+				s.best = b;
+				s.best_orient = s.dx * (pb[1] - s.pu[1]) -
+						s.dy * (pb[0] - s.pu[0]);
+				s.has_circ = circle_of(s.pu, s.pv, pb,
+						       s.best_orient, &s.ccx,
+						       &s.ccy, &s.cr, &s.cm);
+				if (s.has_circ)
+					s.cr += s.cm;
+			}
+		}
+#endif
 		if (s.changed && s.has_circ)
 			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
 		/* Nothing near: bound the search by the half-plane (a hull
@@ -727,7 +955,42 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		    jhi >= lim.j1)
 			break;
 	}
+#undef SCAN
+#if HAVE_KEY_SEARCH
+	if (keyed) {
+		if (!key_certain(&s, s.best == SURF_NONE ?
+					     NULL :
+					     m->xy + 2 * (size_t)s.best))
+			return FIND_UNSURE;
+		if (s.best == SURF_NONE)
+			return 0;
+		m->ties[0] = s.best;
+		return 1;
+	}
+#endif
 	return s.n_ties;
+}
+
+static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
+{
+	if (m->keyed) {
+		/* u and v are NaN during the key search (it takes every
+		 * point of a cell, and no test accepts NaN) */
+		double *xu = m->xy + 2 * (size_t)u, *xv = m->xy + 2 * (size_t)v;
+		double su[2] = { xu[0], xu[1] }, sv[2] = { xv[0], xv[1] };
+		size_t n;
+
+		xu[0] = xu[1] = xv[0] = xv[1] = NAN;
+		n = find_points_in(m, u, v, su, sv, 1);
+		xu[0] = su[0];
+		xu[1] = su[1];
+		xv[0] = sv[0];
+		xv[1] = sv[1];
+		if (n != FIND_UNSURE)
+			return n;
+	}
+	return find_points_in(m, u, v, m->xy + 2 * (size_t)u,
+			      m->xy + 2 * (size_t)v, 0);
 }
 
 /* -------------------------------------------------------- the boundary */
@@ -1447,7 +1710,7 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->cellof = ws_alloc(n * sizeof(*m->cellof));
 	m->used = ws_alloc(n * sizeof(*m->used));
 	m->orig = ws_alloc(n * sizeof(*m->orig));
-	m->xy = ws_alloc(2 * n * sizeof(*m->xy));
+	m->xy = ws_alloc((2 * n + 2) * sizeof(*m->xy)); /* + a pad point */
 	m->status = ws_alloc(n * sizeof(*m->status));
 	m->ties = ws_alloc(n * sizeof(*m->ties));
 	m->cells_cap = 2 * n + 256;
@@ -1623,6 +1886,10 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 		memset(m->seg_stamp, 0, m->n_poly * sizeof(*m->seg_stamp));
 		m->stamp = 0;
 	}
+	m->keyed = HAVE_KEY_SEARCH && !m->constrained &&
+		   fabs(m->x0) <= 0x1p100 &&
+		   fabs(m->x1) <= 0x1p100 && fabs(m->y0) <= 0x1p100 &&
+		   fabs(m->y1) <= 0x1p100;
 	m->tris = tris;
 	m->cap = cap;
 	m->bound = surf_mclain_bound(n);
