@@ -112,8 +112,8 @@ struct surf_mclain {
 	size_t n_tris, cap, bound;
 	size_t bound_lines; /* lines closed with no point: Boundary lines */
 
-	/* the float key search may be used (unconstrained, coordinates
-	 * within +-2^100: its error bounds hold) */
+	/* the float key search may be used (coordinates within +-2^100:
+	 * its error bounds hold) */
 	int keyed;
 
 	/* constrained mode */
@@ -128,6 +128,7 @@ struct surf_mclain {
 	size_t seg_ids_cap;
 	uint32_t *seg_stamp;
 	uint32_t stamp;
+	uint32_t last_block; /* the segment that hid the last candidate */
 	struct onseg *onseg; /* points found on a boundary segment */
 };
 
@@ -847,6 +848,12 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	search s;
 	box lim;
 	int ci, cj;
+	/* The rings' centre: where the circle's centre is expected, 0.55 |uv|
+	 * left of the midpoint. The exact search of a constrained line (the
+	 * least circle was hidden by the boundary) starts at the midpoint:
+	 * the visible points are near the line, and until one is found every
+	 * point must be tested against the boundary. */
+	double cf = !keyed && m->constrained ? 0.05 : 0.55;
 
 	s.u = u;
 	s.v = v;
@@ -881,10 +888,8 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	lim.i1 = m->gx - 1;
 	lim.j1 = m->gy - 1;
 	/* centre the rings near where the circle's centre is expected */
-	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]) -
-			       0.55 * (s.pv[1] - s.pu[1]));
-	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) +
-			       0.55 * (s.pv[0] - s.pu[0]));
+	ci = cell_x(m, 0.5 * (s.pu[0] + s.pv[0]) - cf * (s.pv[1] - s.pu[1]));
+	cj = cell_y(m, 0.5 * (s.pu[1] + s.pv[1]) + cf * (s.pv[0] - s.pu[0]));
 
 #if HAVE_KEY_SEARCH
 #define SCAN(m_, s_, i_, j_)                                                  \
@@ -986,7 +991,11 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		xu[1] = su[1];
 		xv[0] = sv[0];
 		xv[1] = sv[1];
-		if (n != FIND_UNSURE)
+		/* constrained: the least circle of all points is the
+		 * answer when the boundary does not hide it */
+		if (n != FIND_UNSURE &&
+		    (n == 0 || !m->constrained ||
+		     tri_clear(m, xu, xv, m->xy + 2 * (size_t)m->ties[0])))
 			return n;
 	}
 	return find_points_in(m, u, v, m->xy + 2 * (size_t)u,
@@ -1225,8 +1234,41 @@ static int poly_locate(surf_mclain *m, size_t n_seg, const double *p,
 }
 
 /*
+ * Nonzero when boundary segment s0-s1 meets the counter-clockwise triangle
+ * v[0..2] other than at its vertices or along its edges.
+ */
+static int seg_blocks(const double *const v[3], const double *s0,
+		      const double *s1)
+{
+	int os0[3], os1[3];
+
+	for (int e = 0; e < 3; e++) {
+		const double *p = v[e], *q = v[(e + 1) % 3];
+
+		os0[e] = sgn(surf_orient2d_fast(p, q, s0));
+		os1[e] = sgn(surf_orient2d_fast(p, q, s1));
+		/* an endpoint inside an edge */
+		if ((os0[e] == 0 && on_open_segment(p, q, s0)) ||
+		    (os1[e] == 0 && on_open_segment(p, q, s1)))
+			return 1;
+		/* a proper crossing */
+		if (os0[e] * os1[e] < 0 &&
+		    sgn(surf_orient2d_fast(s0, s1, p)) *
+				    sgn(surf_orient2d_fast(s0, s1, q)) <
+			    0)
+			return 1;
+	}
+	/* an endpoint strictly inside */
+	return (os0[0] > 0 && os0[1] > 0 && os0[2] > 0) ||
+	       (os1[0] > 0 && os1[1] > 0 && os1[2] > 0);
+}
+
+/*
  * Nonzero when the counter-clockwise triangle a, b, c meets no boundary
- * segment other than at its own vertices or along its edges.
+ * segment other than at its own vertices or along its edges. The segment
+ * that blocked the last triangle is tried first: the far candidates of a
+ * line that runs beside the boundary (a sliver's huge circle takes them
+ * all in) are mostly hidden by the same segment.
  */
 static int tri_clear(surf_mclain *m, const double *a, const double *b,
 		     const double *c)
@@ -1236,10 +1278,19 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 	double yl = dmin(a[1], dmin(b[1], c[1])), yh = dmax(a[1], dmax(b[1], c[1]));
 	double cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
 	double ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
-	int i0 = cell_x(m, xl - 0.01 * cw), i1 = cell_x(m, xh + 0.01 * cw);
-	int j0 = cell_y(m, yl - 0.01 * ch), j1 = cell_y(m, yh + 0.01 * ch);
+	int i0, i1, j0, j1;
 	uint32_t st = 0;
 
+	if (m->last_block < m->n_poly) {
+		const double *s0 = m->segxy + 4 * (size_t)m->last_block;
+
+		if (seg_blocks(v, s0, s0 + 2))
+			return 0;
+	}
+	i0 = cell_x(m, xl - 0.01 * cw);
+	i1 = cell_x(m, xh + 0.01 * cw);
+	j0 = cell_y(m, yl - 0.01 * ch);
+	j1 = cell_y(m, yh + 0.01 * ch);
 	for (int j = j0; j <= j1; j++) {
 		for (int i = i0; i <= i1; i++) {
 			size_t cell = cell_index(m, i, j);
@@ -1252,32 +1303,14 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 			     x < m->seg_start[cell + 1]; x++) {
 				uint32_t k = m->seg_ids[x];
 				const double *s0 = m->segxy + 4 * (size_t)k;
-				const double *s1 = s0 + 2;
-				int os0[3], os1[3];
 
 				if (m->seg_stamp[k] == st)
 					continue;
 				m->seg_stamp[k] = st;
-				for (int e = 0; e < 3; e++) {
-					const double *p = v[e], *q = v[(e + 1) % 3];
-
-					os0[e] = sgn(surf_orient2d_fast(p, q, s0));
-					os1[e] = sgn(surf_orient2d_fast(p, q, s1));
-					/* an endpoint inside an edge */
-					if ((os0[e] == 0 && on_open_segment(p, q, s0)) ||
-					    (os1[e] == 0 && on_open_segment(p, q, s1)))
-						return 0;
-					/* a proper crossing */
-					if (os0[e] * os1[e] < 0 &&
-					    sgn(surf_orient2d_fast(s0, s1, p)) *
-							    sgn(surf_orient2d_fast(s0, s1, q)) <
-						    0)
-						return 0;
-				}
-				/* an endpoint strictly inside */
-				if ((os0[0] > 0 && os0[1] > 0 && os0[2] > 0) ||
-				    (os1[0] > 0 && os1[1] > 0 && os1[2] > 0))
+				if (seg_blocks(v, s0, s0 + 2)) {
+					m->last_block = k;
 					return 0;
+				}
 			}
 		}
 	}
@@ -1885,9 +1918,9 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 			return ret;
 		memset(m->seg_stamp, 0, m->n_poly * sizeof(*m->seg_stamp));
 		m->stamp = 0;
+		m->last_block = UINT32_MAX;
 	}
-	m->keyed = HAVE_KEY_SEARCH && !m->constrained &&
-		   fabs(m->x0) <= 0x1p100 &&
+	m->keyed = HAVE_KEY_SEARCH && fabs(m->x0) <= 0x1p100 &&
 		   fabs(m->x1) <= 0x1p100 && fabs(m->y0) <= 0x1p100 &&
 		   fabs(m->y1) <= 0x1p100;
 	m->tris = tris;

@@ -4,6 +4,13 @@
  *   bench_mclain FILE REPS                         triangulate
  *   bench_mclain constrained REPS                  the back under its
  *                                                  outline (constrained)
+ *   bench_mclain polygon A BOUNDARY REPS           a station points file
+ *                                                  (x y z a line) under a
+ *                                                  boundary file (an index
+ *                                                  a line): prints
+ *                                                  "triangles seconds" for
+ *                                                  the constrained run, then
+ *                                                  for the unconstrained
  * The file format is the robustness sets' (little-endian uint64 n, then n
  * pairs of float64). Prints "triangles best_seconds": the best of REPS
  * triangulations (workspace allocated once, outside the timing).
@@ -88,6 +95,102 @@ static int constrained(int reps)
 	return 0;
 }
 
+/* Reads "x y z" lines (a station points file) or indices (boundary). */
+static double *read_xyz(const char *path, size_t *n)
+{
+	FILE *f = fopen(path, "r");
+	double *xy = NULL, x, y, z;
+	size_t cap = 0;
+
+	*n = 0;
+	if (!f) {
+		perror(path);
+		return NULL;
+	}
+	while (fscanf(f, "%lf %lf %lf", &x, &y, &z) == 3) {
+		if (*n == cap) {
+			double *t;
+
+			cap = cap ? 2 * cap : 4096;
+			t = realloc(xy, 2 * cap * sizeof(*xy));
+			if (!t) {
+				free(xy);
+				fclose(f);
+				return NULL;
+			}
+			xy = t;
+		}
+		xy[2 * *n] = x;
+		xy[2 * *n + 1] = y;
+		(*n)++;
+	}
+	fclose(f);
+	return xy;
+}
+
+static int polygon(const char *pts_path, const char *bnd_path, int reps)
+{
+	size_t n, k = 0, nt = 0, cap;
+	double *xy = read_xyz(pts_path, &n);
+	uint32_t *poly = NULL;
+	surf_point *p = NULL;
+	surf_tri *t = NULL;
+	surf_mclain *m = NULL;
+	FILE *f = fopen(bnd_path, "r");
+	unsigned long idx;
+	int ret = 1;
+
+	if (!xy || !f) {
+		if (!f)
+			perror(bnd_path);
+		goto out;
+	}
+	poly = malloc(n * sizeof(*poly));
+	p = malloc(n * sizeof(*p));
+	cap = surf_mclain_bound(n);
+	t = malloc(cap * sizeof(*t) + 16);
+	if (!poly || !p || !t)
+		goto out;
+	while (k < n && fscanf(f, "%lu", &idx) == 1)
+		poly[k++] = (uint32_t)idx;
+	for (size_t i = 0; i < n; i++)
+		p[i] = (surf_point){ xy[2 * i], xy[2 * i + 1], 0 };
+	if (surf_mclain_new(n, &m))
+		goto out;
+	for (int pass = 0; pass < 2; pass++) {
+		surf_mclain_opts o = { 0 };
+		double best = 1e30;
+
+		o.boundary = pass ? NULL : poly;
+		o.n_boundary = pass ? 0 : k;
+		for (int r = 0; r < reps; r++) {
+			double t0 = now();
+			int e = surf_mclain_run(m, p, n, &o, t, cap, &nt, NULL);
+			double dt = now() - t0;
+
+			if (e) {
+				fprintf(stderr, "surf_mclain_run: %s\n",
+					surf_strerror(e));
+				goto out;
+			}
+			if (dt < best)
+				best = dt;
+		}
+		printf("%s%zu %.6f", pass ? " " : "", nt, best);
+	}
+	printf("\n");
+	ret = 0;
+out:
+	if (f)
+		fclose(f);
+	surf_mclain_free(m);
+	free(t);
+	free(p);
+	free(poly);
+	free(xy);
+	return ret;
+}
+
 int main(int argc, char **argv)
 {
 	uint64_t n;
@@ -103,10 +206,13 @@ int main(int argc, char **argv)
 		return gen(argv[2], strtoul(argv[3], NULL, 10), argv[4]);
 	if (argc == 3 && !strcmp(argv[1], "constrained"))
 		return constrained(atoi(argv[2]));
+	if (argc == 5 && !strcmp(argv[1], "polygon"))
+		return polygon(argv[2], argv[3], atoi(argv[4]));
 	if (argc != 3) {
 		fprintf(stderr,
-			"usage: %s gen KIND N FILE | %s FILE REPS | %s constrained REPS\n",
-			argv[0], argv[0], argv[0]);
+			"usage: %s gen KIND N FILE | %s FILE REPS | %s constrained REPS"
+			" | %s polygon A BOUNDARY REPS\n",
+			argv[0], argv[0], argv[0], argv[0]);
 		return 2;
 	}
 	reps = atoi(argv[2]);
