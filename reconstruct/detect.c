@@ -64,12 +64,76 @@ static float select_small(const float *a, size_t n, size_t k)
 	return a[k]; /* NaN among the values: no order */
 }
 
+static inline uint32_t fbits(float f)
+{
+	uint32_t u;
+
+	memcpy(&u, &f, sizeof(u));
+	return u;
+}
+
+static inline float bitsf(uint32_t u)
+{
+	float f;
+
+	memcpy(&f, &u, sizeof(f));
+	return f;
+}
+
+/*
+ * Moves the elements of a[lo, hi) for which `less` holds to the front,
+ * by masks instead of branches; returns where the rest begins.
+ */
+#define PARTITION(a, lo, hi, less, out)                                       \
+	do {                                                                  \
+		size_t i_, j_ = (lo);                                         \
+		for (i_ = (lo); i_ < (hi); i_++) {                            \
+			const float v = (a)[i_];                              \
+			const uint32_t m = -(uint32_t)(less);                 \
+			const uint32_t vb = fbits(v), wb = fbits((a)[j_]);    \
+			(a)[i_] = bitsf((wb & m) | (vb & ~m));                \
+			(a)[j_] = bitsf((vb & m) | (wb & ~m));                \
+			j_ += m & 1;                                          \
+		}                                                             \
+		(out) = j_;                                                   \
+	} while (0)
+
+/*
+ * The k-th smallest of a[0, n) (reordering a): quickselect whose
+ * partitions (less than the pivot, equal, greater) are branch-free, down
+ * to a short range for select_small; the classic quickselect only if the
+ * values have no order (NaN).
+ */
 float rec_select(float *a, size_t n, size_t k)
 {
 	size_t lo = 0, hi = n - 1;
 
 	if (n <= SELECT_SMALL)
 		return select_small(a, n, k);
+	{
+		size_t l = 0, h = n;
+
+		while (h - l > SELECT_SMALL) {
+			float x = a[l], y = a[l + (h - l) / 2], z = a[h - 1], p;
+			size_t j, e;
+
+			/* pivot: the median of three */
+			p = x < y ? (y < z ? y : x < z ? z : x) : (x < z ? x : y < z ? z : y);
+			PARTITION(a, l, h, v < p, j);
+			if (k < j) {
+				h = j;
+				continue;
+			}
+			PARTITION(a, j, h, v == p, e);
+			if (k < e)
+				return p;
+			if (e == l)
+				break; /* no progress: NaN */
+			l = e;
+		}
+		if (h - l <= SELECT_SMALL)
+			return select_small(a + l, h - l, k - l);
+	}
 
 	while (lo < hi) {
 		float pivot = a[lo + (hi - lo) / 2];
@@ -467,6 +531,8 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 			 int *overflow)
 {
 	size_t i, n = 0;
+	int ly = -1, ta = 0, tb = 0;
+	float f = 0;
 
 	*overflow = 0;
 	for (i = 0; i < s->n_runs; i++) {
@@ -497,7 +563,16 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 	for (i = 0; i < s->n_runs; i++) {
 		const struct rec_run *r = &s->runs[i];
 		struct rec_comp *c = &s->comps[-r->parent - 1];
-		float bg = bg_at(s, (r->x0 + r->x1) / 2, r->y);
+		const int xm = (r->x0 + r->x1) / 2;
+		float bg;
+
+		/* bg_at, with the row's interpolation weights kept (runs come row by row) */
+		if (r->y != ly) {
+			ly = r->y;
+			ylerp(s, ly, &ta, &tb, &f);
+		}
+		bg = (1 - f) * s->bg_rows[(size_t)ta * s->w + xm] +
+		     f * s->bg_rows[(size_t)tb * s->w + xm];
 		int x;
 
 		if (r->x0 < c->xmin)
@@ -530,10 +605,11 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 /*
  * w[k] = exp(-(t0 + k)^2 * inv) for k < n by the recurrence of a sampled
- * Gaussian (three exp() per row instead of n), restarted at the peak so
- * that no factor underflows on the way.
+ * Gaussian (two exp() per row instead of n; c = exp(-2 inv) is the
+ * caller's), restarted at the peak so that no factor underflows on the
+ * way.
  */
-static void gauss_row(double t0, double inv, int n, double *w)
+static void gauss_row(double t0, double inv, double c, int n, double *w)
 {
 	int k, kc = rec_iround(-t0);
 
@@ -543,7 +619,7 @@ static void gauss_row(double t0, double inv, int n, double *w)
 		kc = n - 1;
 	{
 		double t = t0 + kc, g = exp(-t * t * inv);
-		double c = exp(-2 * inv), r = exp(-(2 * t + 1) * inv), q;
+		double r = exp(-(2 * t + 1) * inv), q;
 
 		/* upwards from kc: g(k+1) = g(k) r(k), r(k+1) = r(k) c */
 		w[kc] = g;
@@ -552,9 +628,12 @@ static void gauss_row(double t0, double inv, int n, double *w)
 			q *= c;
 			w[k] = g;
 		}
-		/* downwards: g(k-1) = g(k) d(k), d(k) = exp((2 t(k) - 1) inv), d(k-1) = d(k) c */
+		/*
+		 * downwards: g(k-1) = g(k) d(k), d(k) = exp((2 t(k) - 1) inv)
+		 * = c / r(k), d(k-1) = d(k) c
+		 */
 		g = w[kc];
-		q = exp((2 * t - 1) * inv);
+		q = c / r;
 		for (k = kc - 1; k >= 0; k--) {
 			g *= q;
 			q *= c;
@@ -668,6 +747,94 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 }
 
 /*
+ * The ring of pixels around (cx, cy) from rin to rout px, every other
+ * pixel (a checkerboard), into s->ring; returns how many. The offsets
+ * depend on rin and rout only through the integer bounds of dx^2 + dy^2
+ * and the checkerboard's parity, so they are kept for the next dot (the
+ * dots of a frame share one weight width, hence one ring).
+ */
+static size_t ring_samples(rec_session *s, const cvw_image *d,
+			   const cvw_image *a, int cx, int cy, double rin,
+			   double rout)
+{
+	const int Rr = rec_iceil(rout);
+	const int lo = rec_iceil(rin * rin), hi = rec_ifloor(rout * rout);
+	/* the checkerboard: x - cx + y - cy has this parity */
+	const int par = (Rr + cx + cy) & 1;
+	const int inside = cx - Rr >= 0 && cy - Rr >= 0 && cx + Rr < s->w &&
+			   cy + Rr < s->h;
+	struct rec_ring *rg = &s->ring_set[(unsigned)((lo * 4 + (hi - lo) % 4) * 2 + par) %
+					    REC_RING_CACHE];
+	size_t n = 0, k;
+
+	if (rg->lo != lo || rg->hi != hi || rg->rr != Rr || rg->par != par) {
+		int dx, dy;
+
+		rg->n = 0;
+		rg->rr = -1;
+		for (dy = -Rr; dy <= Rr && Rr <= REC_RING_R; dy++)
+			for (dx = -Rr; dx <= Rr; dx++) {
+				int r2 = dx * dx + dy * dy;
+
+				if (((dx + dy) & 1) != par || r2 < lo || r2 > hi)
+					continue;
+				if (rg->n == REC_RING_MAX) {
+					dy = Rr + 1; /* too many: not kept */
+					break;
+				}
+				rg->dx[rg->n] = (int8_t)dx;
+				rg->dy[rg->n] = (int8_t)dy;
+				rg->n++;
+			}
+		if (Rr <= REC_RING_R && rg->n < REC_RING_MAX) {
+			rg->lo = lo;
+			rg->hi = hi;
+			rg->rr = Rr;
+			rg->par = par;
+		}
+	}
+	if (rg->rr != Rr) {
+		/* not a ring the table holds: straight from the box */
+		int x, y;
+
+		for (y = cy - Rr; y <= cy + Rr; y++)
+			for (x = cx - Rr; x <= cx + Rr; x++) {
+				int r2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+
+				if (((x - cx + y - cy) & 1) != par || r2 < lo || r2 > hi ||
+				    x < 0 || y < 0 || x >= s->w || y >= s->h ||
+				    n >= s->ring_cap)
+					continue;
+				s->ring[n++] = px_diff(d, a, x, y);
+			}
+		return n;
+	}
+	if (inside && d->depth == 8) {
+		const uint8_t *pd = (const uint8_t *)d->data + (size_t)cy * d->stride + cx;
+		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)cy * a->stride + cx :
+				      NULL;
+
+		for (k = 0; k < (size_t)rg->n; k++) {
+			ptrdiff_t od = (ptrdiff_t)rg->dy[k] * (ptrdiff_t)d->stride + rg->dx[k];
+			int v = pd[od];
+
+			if (pa)
+				v -= pa[(ptrdiff_t)rg->dy[k] * (ptrdiff_t)a->stride + rg->dx[k]];
+			s->ring[n++] = (float)v;
+		}
+		return n;
+	}
+	for (k = 0; k < (size_t)rg->n; k++) {
+		int x = cx + rg->dx[k], y = cy + rg->dy[k];
+
+		if (x < 0 || y < 0 || x >= s->w || y >= s->h)
+			continue;
+		s->ring[n++] = px_diff(d, a, x, y);
+	}
+	return n;
+}
+
+/*
  * Sub-pixel centroid by the adaptive Gaussian-weighted centroid (weights
  * separable, on a cached background-subtracted window). With fixed_sw > 0
  * the weight's width stays fixed_sw. Returns 0 and fills the dot, or -1 if
@@ -689,39 +856,8 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		b = *bg_io;
 	} else {
 		double rin = 3.5 * (fixed_sw > 0 ? fmax(fixed_sw, sig0) : sig0) + 1.0;
-		double rout = rin + 1.0;
-		int Rr = rec_iceil(rout), x, y;
-		size_t n = 0;
+		size_t n = ring_samples(s, d, a, cx, cy, rin, rin + 1.0);
 
-		for (y = cy - Rr; y <= cy + Rr; y++) {
-			const int xs = cx - Rr + ((y & 1) ^ (cx & 1)); /* every other pixel */
-			double dy2 = (double)(y - cy) * (y - cy), ho, hi;
-			int side;
-
-			if (y < 0 || y >= s->h || dy2 > rout * rout)
-				continue;
-			/* the ring's row, either side: |x - cx| between about hi and ho */
-			ho = sqrt(rout * rout - dy2) + 1;
-			hi = dy2 < rin * rin ? sqrt(rin * rin - dy2) - 1 : -1;
-			for (side = -1; side <= 1; side += 2) {
-				const int hin = hi > 0 ? (int)hi : 0;
-				/* cx itself belongs to the left side only */
-				int xa = side < 0 ? cx - (int)ho : cx + (hin > 0 ? hin : 1);
-				int xb = side < 0 ? cx - hin : cx + (int)ho;
-				/* onto the sampling parity */
-				x = xs + ((xa - xs) / 2) * 2;
-				if (x < xa)
-					x += 2;
-				for (; x <= xb; x += 2) {
-					double r2 = (double)(x - cx) * (x - cx) + dy2;
-
-					if (x < 0 || x >= s->w || r2 < rin * rin ||
-					    r2 > rout * rout || n >= s->ring_cap)
-						continue;
-					s->ring[n++] = px_diff(d, a, x, y);
-				}
-			}
-		}
 		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
 		*bg_io = (float)b;
 	}
@@ -733,7 +869,8 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
-		double inv = 1.0 / (2 * sw * sw), M, du, dv;
+		const double inv = 1.0 / (2 * sw * sw), ce = exp(-2 * inv);
+		double M, du, dv;
 		const int WS = WIN_STRIDE(W), nv = WS / 4;
 		rec_v4f C0[WIN_STRIDE(REC_WIN_MAX) / 4], C1[WIN_STRIDE(REC_WIN_MAX) / 4];
 		rec_v4f C2[WIN_STRIDE(REC_WIN_MAX) / 4];
@@ -741,8 +878,8 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		float c2[WIN_STRIDE(REC_WIN_MAX)];
 		int x, y, k;
 
-		gauss_row(cx - R - u, inv, W, wx);
-		gauss_row(cy - R - v, inv, W, wy);
+		gauss_row(cx - R - u, inv, ce, W, wx);
+		gauss_row(cy - R - v, inv, ce, W, wy);
 		/*
 		 * The weighted moments, separably: the window's columns
 		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then

@@ -46,6 +46,19 @@ struct rec_comp {
 	int32_t xmin, xmax, ymin, ymax;
 };
 
+/*
+ * The offsets of a background ring (refine), for one checkerboard parity:
+ * a ring one pixel wide holds at most about pi (2 r + 1) / 2 pixels.
+ */
+#define REC_RING_R 24
+#define REC_RING_MAX 176
+#define REC_RING_CACHE 512
+struct rec_ring {
+	int lo, hi, rr, par; /* dx^2 + dy^2 in [lo, hi], |dx|, |dy| <= rr */
+	int n;
+	int8_t dx[REC_RING_MAX], dy[REC_RING_MAX];
+};
+
 /* Candidate label of a dot (labelling). */
 struct rec_cand {
 	int32_t label;  /* row * cols + col */
@@ -81,6 +94,7 @@ struct rec_session {
 	struct rec_comp *comps;
 	size_t comp_cap;
 	float *ring;          /* scratch for ring medians */
+	struct rec_ring ring_set[REC_RING_CACHE]; /* rings' offsets met so far */
 	size_t ring_cap;
 	float *tmp;           /* dot_cap floats, medians over dots */
 	float *win;           /* REC_WIN_MAX^2: a dot's window */

@@ -283,10 +283,12 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 		      double gc, double gr, int32_t *seen, int *n_seen)
 {
 	const double ex = gc - pc, ey = gr - pr, L2 = ex * ex + ey * ey;
+	const double inv_L2 = L2 > 0 ? 1 / L2 : 0;
 	const int horiz = fabs(ex) >= fabs(ey);
 	/* major axis a, minor axis b */
 	const double a0 = horiz ? pc : pr, a1 = horiz ? gc : gr;
 	const double b0 = horiz ? pr : pc, b1 = horiz ? gr : gc;
+	const double inv_a = a1 != a0 ? 1 / (a1 - a0) : 0;
 	const int na = horiz ? s->cols : s->rows, nb = horiz ? s->rows : s->cols;
 	double lo = a0 < a1 ? a0 : a1, hi = a0 < a1 ? a1 : a0;
 	int ia0 = rec_iceil(lo - GRID_TOL), ia1 = rec_ifloor(hi + GRID_TOL), ia;
@@ -301,8 +303,8 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 		int ib0, ib1, ib;
 
 		if (a1 != a0) {
-			ta = (ia - GRID_TOL - a0) / (a1 - a0);
-			tb = (ia + GRID_TOL - a0) / (a1 - a0);
+			ta = (ia - GRID_TOL - a0) * inv_a;
+			tb = (ia + GRID_TOL - a0) * inv_a;
 			if (ta > tb) {
 				double t = ta;
 
@@ -329,7 +331,7 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 			int q = horiz ? ia : ib, r = horiz ? ib : ia;
 			double t, dx, dy;
 
-			t = L2 > 0 ? ((q - pc) * ex + (r - pr) * ey) / L2 : 0;
+			t = ((q - pc) * ex + (r - pr) * ey) * inv_L2;
 			t = t < 0 ? 0 : t > 1 ? 1 : t;
 			dx = pc + t * ex - q;
 			dy = pr + t * ey - r;

@@ -160,6 +160,12 @@ int rec_session_new(const calib_station *st, int width, int height,
 	s->comp_cap = s->run_cap;
 	ALLOC(s->comps, s->comp_cap);
 	s->ring_cap = 4096;
+	{
+		int i;
+
+		for (i = 0; i < REC_RING_CACHE; i++)
+			s->ring_set[i].rr = -1;
+	}
 	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
 	ALLOC(s->dot_bg, dot_cap);

@@ -2,7 +2,7 @@ add_executable(test_reconstruct test_reconstruct.c test_scans.c synth.c scene.c 
 target_link_libraries(test_reconstruct PRIVATE reconstruct calib stcv PkgConfig::CJSON m)
 
 # Detection on synthetic frames with known centres, bad input, triangulation.
-foreach(c synthetic_8bit synthetic_16bit no_ambient touching empty_frame bad_input midpoint)
+foreach(c synthetic_8bit synthetic_16bit no_ambient touching empty_frame bad_input midpoint select)
   add_test(NAME reconstruct.detect.${c} COMMAND test_reconstruct ${c})
 endforeach()
 # Labelling and 3-D on a synthetic station with its own exact truth.

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "reconstruct/internal.h"
 #include "reconstruct/reconstruct.h"
 #include "tests/reconstruct/scene.h"
 #include "tests/reconstruct/synth.h"
@@ -413,6 +414,53 @@ static int scene(int depth)
 	return 0;
 }
 
+static int cmp_float(const void *a, const void *b)
+{
+	float x = *(const float *)a, y = *(const float *)b;
+
+	return (x > y) - (x < y);
+}
+
+/*
+ * rec_select (the medians of detection and labelling) against sorting:
+ * every k of arrays of 1..300 values, continuous or with many ties (the
+ * branch-free small and large paths both), and NaN must not hang it.
+ */
+static int select_vs_sort(void)
+{
+	float a[300], b[300], c[300];
+	unsigned seed = 12345;
+	size_t n, k, cases = 0;
+	int kind;
+
+	for (kind = 0; kind < 3; kind++)
+		for (n = 1; n <= 300; n += (n < 80 ? 1 : 7)) {
+			for (k = 0; k < n; k++) {
+				seed = seed * 1103515245u + 12345u;
+				a[k] = kind == 0 ? (float)(seed >> 8) / 16777216.0f :
+				       kind == 1 ? (float)((seed >> 16) % 7) :
+						   (float)(k % 3 == 0 ? 5 : (int)((seed >> 16) % 100) - 50);
+			}
+			memcpy(b, a, n * sizeof(*a));
+			qsort(b, n, sizeof(*b), cmp_float);
+			for (k = 0; k < n; k++) {
+				float got;
+
+				memcpy(c, a, n * sizeof(*a));
+				got = rec_select(c, n, k);
+				CHECK(got == b[k], "kind %d n %zu k %zu: %g, sorted %g", kind,
+				      n, k, got, b[k]);
+				cases++;
+			}
+		}
+	for (n = 0; n < 200; n++)
+		a[n] = n % 17 == 0 ? NAN : (float)(n % 13);
+	(void)rec_select(a, 200, 100);
+	(void)rec_select(a, 40, 20);
+	printf("%zu selections equal to the sorted order\n", cases);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	const char *c = argc > 1 ? argv[1] : "";
@@ -431,6 +479,8 @@ int main(int argc, char **argv)
 		return bad_input();
 	if (!strcmp(c, "midpoint"))
 		return midpoint();
+	if (!strcmp(c, "select"))
+		return select_vs_sort();
 	if (!strcmp(c, "scene_8bit"))
 		return scene(8);
 	if (!strcmp(c, "scene_16bit"))
