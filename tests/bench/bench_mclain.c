@@ -11,6 +11,9 @@
  *                                                  "triangles seconds" for
  *                                                  the constrained run, then
  *                                                  for the unconstrained
+ *   bench_mclain boundary A labels|thesis OUT      write A's boundary (from
+ *                                                  A.labels, or the thesis
+ *                                                  grid method) to OUT
  * The file format is the robustness sets' (little-endian uint64 n, then n
  * pairs of float64). Prints "triangles best_seconds": the best of REPS
  * triangulations (workspace allocated once, outside the timing).
@@ -191,6 +194,69 @@ out:
 	return ret;
 }
 
+/* Writes the boundary of points file A (labels: from A.labels) to out. */
+static int boundary(const char *pts_path, const char *how, const char *out)
+{
+	size_t n, nb = 0;
+	double *xy = read_xyz(pts_path, &n);
+	surf_point *p = NULL;
+	uint32_t *b = NULL;
+	int32_t *lab = NULL;
+	FILE *f = NULL;
+	int ret = 1, e;
+
+	if (!xy)
+		return 1;
+	p = malloc(n * sizeof(*p));
+	b = malloc(surf_boundary_bound(n) * sizeof(*b) + 16);
+	lab = malloc(2 * n * sizeof(*lab));
+	if (!p || !b || !lab)
+		goto out;
+	for (size_t i = 0; i < n; i++)
+		p[i] = (surf_point){ xy[2 * i], xy[2 * i + 1], 0 };
+	if (!strcmp(how, "labels")) {
+		char path[4096];
+		FILE *lf;
+
+		snprintf(path, sizeof(path), "%s.labels", pts_path);
+		lf = fopen(path, "r");
+		if (!lf) {
+			perror(path);
+			goto out;
+		}
+		for (size_t i = 0; i < n; i++)
+			if (fscanf(lf, "%d %d", &lab[2 * i], &lab[2 * i + 1]) != 2) {
+				fprintf(stderr, "%s: short\n", path);
+				fclose(lf);
+				goto out;
+			}
+		fclose(lf);
+		e = surf_boundary_from_labels(p, lab, n, b, surf_boundary_bound(n),
+					      &nb);
+	} else {
+		e = surf_boundary_generate(p, n, NULL, 0, NULL, b,
+					   surf_boundary_bound(n), &nb, NULL);
+	}
+	if (e) {
+		fprintf(stderr, "boundary: %s\n", surf_strerror(e));
+		goto out;
+	}
+	f = fopen(out, "w");
+	if (!f) {
+		perror(out);
+		goto out;
+	}
+	for (size_t i = 0; i < nb; i++)
+		fprintf(f, "%u\n", (unsigned)b[i]);
+	ret = fclose(f) ? 1 : 0;
+out:
+	free(lab);
+	free(b);
+	free(p);
+	free(xy);
+	return ret;
+}
+
 int main(int argc, char **argv)
 {
 	uint64_t n;
@@ -206,13 +272,16 @@ int main(int argc, char **argv)
 		return gen(argv[2], strtoul(argv[3], NULL, 10), argv[4]);
 	if (argc == 3 && !strcmp(argv[1], "constrained"))
 		return constrained(atoi(argv[2]));
+	if (argc == 5 && !strcmp(argv[1], "boundary"))
+		return boundary(argv[2], argv[3], argv[4]);
 	if (argc == 5 && !strcmp(argv[1], "polygon"))
 		return polygon(argv[2], argv[3], atoi(argv[4]));
 	if (argc != 3) {
 		fprintf(stderr,
 			"usage: %s gen KIND N FILE | %s FILE REPS | %s constrained REPS"
-			" | %s polygon A BOUNDARY REPS\n",
-			argv[0], argv[0], argv[0], argv[0]);
+			" | %s polygon A BOUNDARY REPS"
+			" | %s boundary A labels|thesis OUT\n",
+			argv[0], argv[0], argv[0], argv[0], argv[0]);
 		return 2;
 	}
 	reps = atoi(argv[2]);

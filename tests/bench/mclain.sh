@@ -13,7 +13,10 @@
 #   proc ms   the whole process (start, read the input, one triangulation,
 #             exit), measured outside
 #   ns/pt     tri time per point
-# and checks that every peer reports the same triangle count.
+# and checks that every peer reports the same triangle count. The
+# constrained rows (back-lab, back-th): fixtures/points/back_2000/A
+# under its boundary from the labels and from the thesis method, McLain's
+# constrained mode against CGAL's Constrained_Delaunay_triangulation_2.
 # --quick: n = 2k and 20k only. ROUNDS=N (default 2): every peer runs in
 # each of N rounds (the peers in turn), the best round is printed.
 set -eu
@@ -53,8 +56,9 @@ cxx=${CXX:-c++}
 $cc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I"$root" \
 	-I"$here" "$here/bench_mclain.c" "$root/surface/predicates.c" \
 	"$root/surface/mclain.c" "$root/surface/dups.c" \
-	"$root/surface/errors.c" -lm -o "$work/mclain"
+	"$root/surface/errors.c" "$root/surface/boundary.c" -lm -o "$work/mclain"
 $cxx -std=c++17 -O2 -DNDEBUG "$here/bench_cgal.cpp" -o "$work/cgal" -lgmp -lmpfr
+$cxx -std=c++17 -O2 -DNDEBUG "$here/bench_cgal_cdt.cpp" -o "$work/cgal_cdt" -lgmp -lmpfr
 $cc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L "$here/bench_qhull.c" \
 	-o "$work/qhull" -lqhull_r -lm
 
@@ -138,11 +142,52 @@ bench_one() { # kind n
 	done
 }
 
+# The committed back (fixtures/points/back_2000/A) under its boundary from
+# the labels and from the thesis grid method: McLain's constrained mode
+# against CGAL's Constrained_Delaunay_triangulation_2 with the same polygon
+# (points, constraints, the inside marked); the unconstrained McLain time
+# on the same points beside it.
+bench_poly() { # how tag
+	how=$1
+	tag=$2
+	A="$root/fixtures/points/back_2000/A"
+	b="$work/A.$how"
+	"$work/mclain" boundary "$A" "$how" "$b"
+	n=$(wc -l <"$A")
+	mc=1
+	mu=1
+	cc_=1
+	r=0
+	while [ "$r" -lt "$rounds" ]; do
+		r=$((r + 1))
+		set -- $("$work/mclain" polygon "$A" "$b" 20)
+		mt=$1
+		mc=$(awk -v a="$2" -v b="$mc" 'BEGIN { print (a < b ? a : b) }')
+		mu=$(awk -v a="$4" -v b="$mu" 'BEGIN { print (a < b ? a : b) }')
+		set -- $("$work/cgal_cdt" "$A" "$b" 20)
+		ct=$1
+		cc_=$(awk -v a="$2" -v b="$cc_" 'BEGIN { print (a < b ? a : b) }')
+	done
+	printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' "$tag" "$n" \
+		mclain-c "$mt" "$(ms "$mc")" - \
+		"$(awk -v a="$mc" -v n="$n" 'BEGIN { printf "%.0f", a * 1e9 / n }')" \
+		"$(awk -v a="$mc" -v b="$cc_" 'BEGIN { printf "%.2f", a / b }') (unconstrained $(ms "$mu") ms)"
+	printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' "$tag" "$n" \
+		cgal-cdt "$ct" "$(ms "$cc_")" - \
+		"$(awk -v a="$cc_" -v n="$n" 'BEGIN { printf "%.0f", a * 1e9 / n }')" 1.00
+	if [ "$mt" != "$ct" ]; then
+		echo "  COUNT MISMATCH on $tag: $mt $ct" >&2
+		mismatch=1
+	fi
+}
+
 mismatch=0
 bench_one back 2000
 out=$("$work/mclain" constrained 20)
 printf '%-8s %8s  %-10s %9s %10s %10s %8s  %s\n' back-c 2000 mclain \
 	"${out% *}" "$(ms "${out#* }")" - - "(constrained by its outline; no peer)"
+bench_poly labels back-lab
+bench_poly thesis back-th
 for kind in uniform lattice; do
 	for n in $sizes; do
 		bench_one "$kind" "$n"
