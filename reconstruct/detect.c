@@ -244,19 +244,18 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 }
 
 /*
- * Median and median absolute deviation (unscaled) of n differences of
- * 8-bit frames, integers in [-255, 255], by a histogram: the same values
- * as selecting them, without the selection's unpredictable branches.
+ * Median and median absolute deviation (unscaled) of the n differences of
+ * 8-bit frames, integers in [-255, 255], counted in hist (value + 255):
+ * the same values as selecting them, without the selection's
+ * unpredictable branches.
  */
-static void tile_median_mad8(const float *v, size_t n, float *med, float *mad)
+static void hist_median_mad8(const uint16_t *hist, size_t n, float *med,
+			     float *mad)
 {
-	uint16_t hist[511] = { 0 };
 	const size_t k = n / 2;
-	size_t i, c = 0;
+	size_t c = 0;
 	int b, r;
 
-	for (i = 0; i < n; i++)
-		hist[(int)v[i] + 255]++;
 	for (b = 0; b < 510; b++) {
 		c += hist[b];
 		if (c > k)
@@ -286,15 +285,30 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 			size_t n = 0, i;
 			float med, mad;
 
-			for (y = y0 + step / 2; y < y1; y += step)
-				for (x = x0 + step / 2; x < x1; x += step)
-					s->samp[n++] = px_diff(d, a, x, y);
-			if (!n) {
-				s->samp[n++] = px_diff(d, a, x0, y0);
-			}
 			if (d->depth == 8) {
-				tile_median_mad8(s->samp, n, &med, &mad);
+				uint16_t hist[511] = { 0 };
+
+				for (y = y0 + step / 2; y < y1; y += step) {
+					const uint8_t *pd = (const uint8_t *)d->data +
+							    (size_t)y * d->stride;
+					const uint8_t *pa = a ? (const uint8_t *)a->data +
+								(size_t)y * a->stride :
+							      NULL;
+
+					for (x = x0 + step / 2; x < x1; x += step, n++)
+						hist[255 + pd[x] - (pa ? pa[x] : 0)]++;
+				}
+				if (!n) {
+					hist[255 + (int)px_diff(d, a, x0, y0)]++;
+					n++;
+				}
+				hist_median_mad8(hist, n, &med, &mad);
 			} else {
+				for (y = y0 + step / 2; y < y1; y += step)
+					for (x = x0 + step / 2; x < x1; x += step)
+						s->samp[n++] = px_diff(d, a, x, y);
+				if (!n)
+					s->samp[n++] = px_diff(d, a, x0, y0);
 				med = rec_select(s->samp, n, n / 2);
 				for (i = 0; i < n; i++)
 					s->samp[i] = fabsf(s->samp[i] - med);
@@ -573,8 +587,6 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 		}
 		bg = (1 - f) * s->bg_rows[(size_t)ta * s->w + xm] +
 		     f * s->bg_rows[(size_t)tb * s->w + xm];
-		int x;
-
 		if (r->x0 < c->xmin)
 			c->xmin = r->x0;
 		if (r->x1 > c->xmax)
@@ -582,22 +594,36 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 		if (r->y > c->ymax)
 			c->ymax = r->y;
 		c->area += r->x1 - r->x0 + 1;
-		for (x = r->x0; x <= r->x1; x++) {
-			float v = px_diff(d, a, x, r->y) - bg;
+		{
+			/* the run's sums locally (the image bytes may alias c) */
+			double sum = 0, sx = 0, sxx = 0;
+			float peak = c->peak;
+			int px = -1, x;
 
-			if (v > c->peak) {
-				c->peak = v;
-				c->px = x;
+			for (x = r->x0; x <= r->x1; x++) {
+				float v = px_diff(d, a, x, r->y) - bg;
+
+				if (v > peak) {
+					peak = v;
+					px = x;
+				}
+				if (v > 0) {
+					sum += v;
+					sx += v * x;
+					sxx += (double)v * x * x;
+				}
+			}
+			if (px >= 0) {
+				c->peak = peak;
+				c->px = px;
 				c->py = r->y;
 			}
-			if (v > 0) {
-				c->sum += v;
-				c->sx += v * x;
-				c->sy += v * r->y;
-				c->sxx += (double)v * x * x;
-				c->syy += (double)v * r->y * r->y;
-				c->sxy += (double)v * x * r->y;
-			}
+			c->sum += sum;
+			c->sx += sx;
+			c->sy += sum * r->y;
+			c->sxx += sxx;
+			c->syy += sum * r->y * r->y;
+			c->sxy += sx * r->y;
 		}
 	}
 	return n;
@@ -642,8 +668,12 @@ static void gauss_row(double t0, double inv, double c, int n, double *w)
 	}
 }
 
-/* A window row's stride: a whole number of 4-float vectors. */
-#define WIN_STRIDE(W) (((W) + 3) & ~3)
+/*
+ * A window row's stride: a whole number of 4-float vectors, 16 floats for
+ * the usual windows (up to 16 wide) so that their moments run on
+ * registers.
+ */
+#define WIN_STRIDE(W) ((W) <= 16 ? 16 : ((W) + 3) & ~3)
 
 /*
  * Background-subtracted window of radius R around (cx, cy) into s->win
@@ -885,29 +915,63 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then
 		 * those columns weighted by wx, wx dx, wx dx^2.
 		 */
-		for (k = 0; k < nv; k++)
-			C0[k] = C1[k] = C2[k] = (rec_v4f){ 0, 0, 0, 0 };
-		for (y = 0; y < W; y++) {
-			const float *row = s->win + (size_t)y * WS;
-			double dy = cy - R + y - v;
-			float f0, f1, f2;
-			rec_v4f w0, w1, w2;
+		if (nv == 4) {
+			/* the same, with the trip count known: on registers */
+			rec_v4f A0[4] = { { 0 } }, A1[4] = { { 0 } }, A2[4] = { { 0 } };
 
-			if (wy[y] < 1e-6)
-				continue;
-			f0 = (float)wy[y];
-			f1 = (float)(wy[y] * dy);
-			f2 = (float)(wy[y] * dy * dy);
-			w0 = (rec_v4f){ f0, f0, f0, f0 };
-			w1 = (rec_v4f){ f1, f1, f1, f1 };
-			w2 = (rec_v4f){ f2, f2, f2, f2 };
-			for (k = 0; k < nv; k++) {
-				rec_v4f r;
+			for (y = 0; y < W; y++) {
+				const float *row = s->win + (size_t)y * 16;
+				const double dy = cy - R + y - v;
+				float f0, f1, f2;
+				rec_v4f w0, w1, w2;
 
-				memcpy(&r, row + 4 * k, sizeof(r));
-				C0[k] += w0 * r;
-				C1[k] += w1 * r;
-				C2[k] += w2 * r;
+				if (wy[y] < 1e-6)
+					continue;
+				f0 = (float)wy[y];
+				f1 = (float)(wy[y] * dy);
+				f2 = (float)(wy[y] * dy * dy);
+				w0 = (rec_v4f){ f0, f0, f0, f0 };
+				w1 = (rec_v4f){ f1, f1, f1, f1 };
+				w2 = (rec_v4f){ f2, f2, f2, f2 };
+				for (k = 0; k < 4; k++) {
+					rec_v4f r;
+
+					memcpy(&r, row + 4 * k, sizeof(r));
+					A0[k] += w0 * r;
+					A1[k] += w1 * r;
+					A2[k] += w2 * r;
+				}
+			}
+			for (k = 0; k < 4; k++) {
+				C0[k] = A0[k];
+				C1[k] = A1[k];
+				C2[k] = A2[k];
+			}
+		} else {
+			for (k = 0; k < nv; k++)
+				C0[k] = C1[k] = C2[k] = (rec_v4f){ 0, 0, 0, 0 };
+			for (y = 0; y < W; y++) {
+				const float *row = s->win + (size_t)y * WS;
+				double dy = cy - R + y - v;
+				float f0, f1, f2;
+				rec_v4f w0, w1, w2;
+
+				if (wy[y] < 1e-6)
+					continue;
+				f0 = (float)wy[y];
+				f1 = (float)(wy[y] * dy);
+				f2 = (float)(wy[y] * dy * dy);
+				w0 = (rec_v4f){ f0, f0, f0, f0 };
+				w1 = (rec_v4f){ f1, f1, f1, f1 };
+				w2 = (rec_v4f){ f2, f2, f2, f2 };
+				for (k = 0; k < nv; k++) {
+					rec_v4f r;
+
+					memcpy(&r, row + 4 * k, sizeof(r));
+					C0[k] += w0 * r;
+					C1[k] += w1 * r;
+					C2[k] += w2 * r;
+				}
 			}
 		}
 		memcpy(c0, C0, (size_t)WS * sizeof(float));

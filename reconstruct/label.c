@@ -266,6 +266,24 @@ static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
 			return;
 	seen[*n_seen % SEEN_MAX] = (int32_t)l;
 	(*n_seen)++;
+	{
+		/*
+		 * The distance of the two lines first, |w . (d1 x d2)| / |d1 x
+		 * d2|: most nodes near the epipolar curve miss by far more
+		 */
+		const double *o1 = s->cray + 6 * i, *d1 = o1 + 3;
+		const double *o2 = s->pray + 6 * l, *d2 = o2 + 3;
+		double n0 = d1[1] * d2[2] - d1[2] * d2[1];
+		double n1 = d1[2] * d2[0] - d1[0] * d2[2];
+		double n2 = d1[0] * d2[1] - d1[1] * d2[0];
+		double wn = (o1[0] - o2[0]) * n0 + (o1[1] - o2[1]) * n1 +
+			    (o1[2] - o2[2]) * n2;
+		double nn = n0 * n0 + n1 * n1 + n2 * n2;
+
+		/* 1.5: margin for the rounding of either formula */
+		if (wn * wn > 1.5 * s->o.max_miss_mm * s->o.max_miss_mm * nn)
+			return;
+	}
 	miss = tri(s, i, l, &depth, NULL);
 	if (miss < 0 || miss > s->o.max_miss_mm || depth < s->o.depth_min ||
 	    depth > s->o.depth_max)
