@@ -722,7 +722,7 @@ static void miss_checks(rec_session *s, size_t m)
 	for (i = 0; i < s->n_dots; i++) {
 		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
 		double ref, thr2;
-		size_t k = 0;
+		size_t k = 0, n_le = 0;
 
 		if (r < 0 || i == m || s->comp_of[i])
 			continue;
@@ -736,10 +736,16 @@ static void miss_checks(rec_session *s, size_t m)
 				if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
 					continue;
 				j = s->label_dot[(size_t)rr * s->cols + cc];
-				if (j >= 0 && k < s->ring_cap)
-					s->ring[k++] = s->dot_miss[j];
+				if (j >= 0) {
+					k++;
+					n_le += s->dot_miss[j] <= thr2;
+				}
 			}
-		if (k >= 3 && rec_select(s->ring, k, k / 2) > thr2)
+		/*
+		 * the median (the (k/2)-th smallest) above thr2: at most k/2
+		 * of the values at or below it
+		 */
+		if (k >= 3 && n_le <= k / 2)
 			s->comp_of[i] = -4;
 	}
 	for (i = 0; i < s->n_dots; i++)
