@@ -90,6 +90,7 @@ struct surf_mclain {
 	int gx, gy;
 	double x0, y0, x1, y1, ix, iy;
 	double cw, ch; /* cell width and height (0 with ix, iy 0) */
+	double gxm, gym; /* gx - 1, gy - 1 */
 	/* Cells are stored by tiles of 8 x 8 (tile rows of tiles, row-major
 	 * inside a tile): neighbours in the plane stay near in memory, which
 	 * keeps a growing front within few pages. tshift 0: plain rows. */
@@ -252,26 +253,39 @@ static int line_toggle(surf_mclain *m, uint32_t x, uint32_t y, int fresh)
 
 /* ----------------------------------------------------------------- grid */
 
+/* b < a ? b : a and b > a ? b : a (minsd, maxsd: no branch) */
+static inline double dmin(double a, double b)
+{
+#if defined(__SSE2__)
+	return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
+	return b < a ? b : a;
+#endif
+}
+
+static inline double dmax(double a, double b)
+{
+#if defined(__SSE2__)
+	return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
+	return b > a ? b : a;
+#endif
+}
+
+/* The column (row) of x (y), clamped to the grid (NaN: 0), by minsd and
+ * maxsd rather than branches. */
 static inline int cell_x(const surf_mclain *m, double x)
 {
 	double t = (x - m->x0) * m->ix;
 
-	if (!(t > 0.0))
-		return 0;
-	if (t >= (double)m->gx)
-		return m->gx - 1;
-	return (int)t;
+	return (int)dmin(dmax(0.0, t), m->gxm);
 }
 
 static inline int cell_y(const surf_mclain *m, double y)
 {
 	double t = (y - m->y0) * m->iy;
 
-	if (!(t > 0.0))
-		return 0;
-	if (t >= (double)m->gy)
-		return m->gy - 1;
-	return (int)t;
+	return (int)dmin(dmax(0.0, t), m->gym);
 }
 
 /*
@@ -322,6 +336,8 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	/* Overflowing w (1e308 spreads) leaves ix = 0: one column, still right. */
 	m->ix = w > 0.0 && isfinite(w) ? m->gx / w : 0.0;
 	m->iy = h > 0.0 && isfinite(h) ? m->gy / h : 0.0;
+	m->gxm = m->gx - 1;
+	m->gym = m->gy - 1;
 	m->cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
 	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
 	/* tiles only when both sides have 8 cells: the padding then stays
@@ -384,16 +400,6 @@ static void grid_fill(surf_mclain *m, const surf_point *pts, size_t n)
 	for (size_t c = n_cells; c > 0; c--)
 		m->cstart[c] = m->cstart[c - 1];
 	m->cstart[0] = 0;
-}
-
-static inline double dmin(double a, double b)
-{
-	return b < a ? b : a;
-}
-
-static inline double dmax(double a, double b)
-{
-	return b > a ? b : a;
 }
 
 static void box_clip(box *b, int gx, int gy)
@@ -587,22 +593,20 @@ static ALWAYS_INLINE int cell_skip(const surf_mclain *m, const search *s,
 				   int ci, int cj)
 {
 	double cw = m->cw, ch = m->ch;
+	double x0, x1, y0, y1, ex, ey;
 
 	if (!s->cell_tests)
 		return 0;
-	/* the corner's side value, linear in (ci, cj) */
-	if (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0)
-		return 1;
-	if (s->has_circ) {
-		double x0 = m->x0 + (ci - 0.01) * cw, x1 = x0 + 1.02 * cw;
-		double y0 = m->y0 + (cj - 0.01) * ch, y1 = y0 + 1.02 * ch;
-		double ex = dmax(dmax(x0 - s->ccx, s->ccx - x1), 0.0);
-		double ey = dmax(dmax(y0 - s->ccy, s->ccy - y1), 0.0);
-
-		if (ex * ex + ey * ey > s->cr * s->cr)
-			return 1;
-	}
-	return 0;
+	/* the corner's side value, linear in (ci, cj); the circle test
+	 * (s->cr is infinite while there is no circle); one branch */
+	x0 = m->x0 + (ci - 0.01) * cw;
+	x1 = x0 + 1.02 * cw;
+	y0 = m->y0 + (cj - 0.01) * ch;
+	y1 = y0 + 1.02 * ch;
+	ex = dmax(dmax(x0 - s->ccx, s->ccx - x1), 0.0);
+	ey = dmax(dmax(y0 - s->ccy, s->ccy - y1), 0.0);
+	return (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0) |
+	       (ex * ex + ey * ey > s->cr * s->cr);
 }
 
 static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
@@ -826,6 +830,51 @@ static int key_certain(const search *s, const double *pb)
 	key_interval(s, pb, &lo, &hi);
 	return second > hi + 0x1p-199;
 }
+/* Cells a..b of row j as point ranges (split where the tiles are). */
+static ALWAYS_INLINE void scan_run_key(surf_mclain *m, search *s, int a, int b,
+				       int j)
+{
+	int tm = m->tshift ? (1 << m->tshift) - 1 : INT32_MAX;
+
+	while (a <= b) {
+		int e = (a | tm) < b ? (a | tm) : b;
+
+		scan_range_key(m, s, m->cstart[cell_index(m, a, j)],
+			       m->cstart[cell_index(m, e, j) + 1]);
+		a = e + 1;
+	}
+}
+
+/* Cells a..b of row j, less the end cells the cell tests skip (those kept
+ * form an interval: both tests are convex along a row). */
+static ALWAYS_INLINE void scan_row_key(surf_mclain *m, search *s, int a, int b,
+				       int j)
+{
+	while (a <= b && cell_skip(m, s, a, j))
+		a++;
+	while (a < b && cell_skip(m, s, b, j))
+		b--;
+	scan_run_key(m, s, a, b, j);
+}
+
+/* After a ring: the best point so far, its circle when it changed. */
+static ALWAYS_INLINE void key_update(surf_mclain *m, search *s)
+{
+	uint32_t b = key_best(s);
+
+	s->changed = b != s->best;
+	if (s->changed) {
+		const double *pb = m->xy + 2 * (size_t)b;
+
+		s->best = b;
+		s->best_orient = s->dx * (pb[1] - s->pu[1]) -
+				 s->dy * (pb[0] - s->pu[0]);
+		s->has_circ = circle_of(s->pu, s->pv, pb, s->best_orient,
+					&s->ccx, &s->ccy, &s->cr, &s->cm);
+		if (s->has_circ)
+			s->cr += s->cm;
+	}
+}
 #else
 #define HAVE_KEY_SEARCH 0
 #endif
@@ -847,7 +896,7 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 {
 	search s;
 	box lim;
-	int ci, cj;
+	int ci, cj, R0;
 	/* The rings' centre: where the circle's centre is expected, 0.55 |uv|
 	 * left of the midpoint. The exact search of a constrained line (the
 	 * least circle was hidden by the boundary) starts at the midpoint:
@@ -863,7 +912,10 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	s.best_orient = 0.0;
 	s.n_ties = 0;
 	s.has_circ = 0;
-	s.ccx = s.ccy = s.cr = s.cm = s.rout2 = s.rin2 = 0.0;
+	/* no circle yet: an infinite one for cell_skip (a circle that
+	 * could not be bounded later leaves the last one, still valid) */
+	s.ccx = s.ccy = s.cm = s.rout2 = s.rin2 = 0.0;
+	s.cr = INFINITY;
 	s.dx = s.pv[0] - s.pu[0];
 	s.dy = s.pv[1] - s.pu[1];
 #if HAVE_KEY_SEARCH
@@ -876,8 +928,8 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	s.cell_tests = m->ix > 0.0 && m->iy > 0.0;
 	s.hp_k = s.hp_a = s.hp_b = 0.0;
 	if (s.cell_tests) {
-		double ox = s.dy < 0.0 ? 1.01 : -0.01;
-		double oy = s.dx > 0.0 ? 1.01 : -0.01;
+		double ox = -0.01 + 1.02 * (s.dy < 0.0);
+		double oy = -0.01 + 1.02 * (s.dx > 0.0);
 
 		s.hp_k = s.dx * (m->y0 + oy * m->ch - s.pu[1]) -
 			 s.dy * (m->x0 + ox * m->cw - s.pu[0]);
@@ -902,7 +954,41 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 #else
 #define SCAN(m_, s_, i_, j_) scan_cell(m_, s_, i_, j_)
 #endif
-	for (int R = 0;; R++) {
+	R0 = 0;
+#if HAVE_KEY_SEARCH
+	/* The key search takes the 3 x 3 cells around (ci, cj) as three runs
+	 * of a row each: the centre row, then (with the circle found) the rows
+	 * below and above; rings from R = 2. */
+	if (keyed && s.cell_tests) {
+		int a = ci > 0 ? ci - 1 : 0, b = ci < m->gx - 1 ? ci + 1 : ci;
+
+		scan_row_key(m, &s, a, b, cj);
+		key_update(m, &s);
+		if (s.changed && s.has_circ)
+			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
+		a = ci - 1 > lim.i0 ? ci - 1 : lim.i0;
+		b = ci + 1 < lim.i1 ? ci + 1 : lim.i1;
+		if (in_range(cj - 1, lim.j0, lim.j1))
+			scan_row_key(m, &s, a, b, cj - 1);
+		if (in_range(cj + 1, lim.j0, lim.j1))
+			scan_row_key(m, &s, a, b, cj + 1);
+		key_update(m, &s);
+		if (s.changed && s.has_circ)
+			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
+		R0 = 2;
+		if (s.best == SURF_NONE) {
+			box h = halfplane_box(m, s.pu, s.pv);
+
+			if (h.i0 > h.i1 || h.j0 > h.j1)
+				R0 = -1;
+			lim = h;
+		}
+		if (ci - 1 <= lim.i0 && ci + 1 >= lim.i1 && cj - 1 <= lim.j0 &&
+		    cj + 1 >= lim.j1)
+			R0 = -1;
+	}
+#endif
+	for (int R = R0; R >= 0; R++) {
 		int ilo = ci - R, ihi = ci + R, jlo = cj - R, jhi = cj + R;
 		int a, b;
 
@@ -927,23 +1013,8 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 				SCAN(m, &s, ihi, j);
 
 #if HAVE_KEY_SEARCH
-		if (keyed) {
-			uint32_t b = key_best(&s);
-
-			s.changed = b != s.best;
-			if (s.changed) {
-				const double *pb = m->xy + 2 * (size_t)b;
-
-				s.best = b;
-				s.best_orient = s.dx * (pb[1] - s.pu[1]) -
-						s.dy * (pb[0] - s.pu[0]);
-				s.has_circ = circle_of(s.pu, s.pv, pb,
-						       s.best_orient, &s.ccx,
-						       &s.ccy, &s.cr, &s.cm);
-				if (s.has_circ)
-					s.cr += s.cm;
-			}
-		}
+		if (keyed)
+			key_update(m, &s);
 #endif
 		if (s.changed && s.has_circ)
 			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
