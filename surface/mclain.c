@@ -272,6 +272,19 @@ static inline double dmax(double a, double b)
 #endif
 }
 
+/* c ? a : b (c is 0 or 1), without a branch */
+static inline double dsel(int c, double a, double b)
+{
+	uint64_t ua, ub, mk = (uint64_t)0 - (uint64_t)c;
+	double r;
+
+	memcpy(&ua, &a, sizeof(ua));
+	memcpy(&ub, &b, sizeof(ub));
+	ua = (ua & mk) | (ub & ~mk);
+	memcpy(&r, &ua, sizeof(r));
+	return r;
+}
+
 /* The column (row) of x (y), clamped to the grid (NaN: 0), by minsd and
  * maxsd rather than branches. */
 static inline int cell_x(const surf_mclain *m, double x)
@@ -928,8 +941,9 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	s.cell_tests = m->ix > 0.0 && m->iy > 0.0;
 	s.hp_k = s.hp_a = s.hp_b = 0.0;
 	if (s.cell_tests) {
-		double ox = -0.01 + 1.02 * (s.dy < 0.0);
-		double oy = -0.01 + 1.02 * (s.dx > 0.0);
+		/* 1.01 when dy < 0 (dx > 0), else -0.01, without a branch */
+		double ox = dsel(s.dy < 0.0, 1.01, -0.01);
+		double oy = dsel(s.dx > 0.0, 1.01, -0.01);
 
 		s.hp_k = s.dx * (m->y0 + oy * m->ch - s.pu[1]) -
 			 s.dy * (m->x0 + ox * m->cw - s.pu[0]);
