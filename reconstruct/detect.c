@@ -411,8 +411,8 @@ static void uf_union(struct rec_run *r, int32_t a, int32_t b)
  * the previous row it touches (8-connected). *p is the first run of the
  * previous row that can touch this one or a later one.
  */
-static int run_add(rec_session *s, int y, int x0, int x1, size_t *p,
-		   size_t prev1)
+static int run_add(rec_session *s, const cvw_image *d, const cvw_image *a,
+		   int y, int x0, int x1, float bg, size_t *p, size_t prev1)
 {
 	struct rec_run *r;
 	int32_t me;
@@ -426,6 +426,31 @@ static int run_add(rec_session *s, int y, int x0, int x1, size_t *p,
 	r->x0 = x0;
 	r->x1 = x1;
 	r->parent = me;
+	{
+		/* the run's sums while its pixels are at hand */
+		double sum = 0, sx = 0, sxx = 0;
+		float peak = -1e30f;
+		int px = x0, x;
+
+		for (x = x0; x <= x1; x++) {
+			float v = px_diff(d, a, x, y) - bg;
+
+			if (v > peak) {
+				peak = v;
+				px = x;
+			}
+			if (v > 0) {
+				sum += v;
+				sx += v * x;
+				sxx += (double)v * x * x;
+			}
+		}
+		r->sum = sum;
+		r->sx = sx;
+		r->sxx = sxx;
+		r->peak = peak;
+		r->px = px;
+	}
 	while (*p < prev1 && s->runs[*p].x1 < x0 - 1)
 		(*p)++;
 	for (q = *p; q < prev1 && s->runs[q].x0 <= x1 + 1; q++)
@@ -446,7 +471,10 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 	for (y = 0; y < s->h; y++) {
 		const float *A, *B;
 		size_t cur0 = s->n_runs, p = prev0;
-		int wi;
+		int wi, ba, bb, ret;
+		float fb;
+
+		ylerp(s, y, &ba, &bb, &fb); /* the background's weights at this row */
 
 		if (y % 8 == 0) {
 			/* the threshold interpolated at this band of 8 rows */
@@ -526,7 +554,15 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 					word = 0;
 					wi = wj - 1;
 				}
-				if (run_add(s, y, x0, x1 - 1, &p, prev1)) {
+				{
+					/* bg_at at the run's middle */
+					const int xm = (x0 + x1 - 1) / 2;
+					const float bg = (1 - fb) * s->bg_rows[(size_t)ba * w + xm] +
+							 fb * s->bg_rows[(size_t)bb * w + xm];
+
+					ret = run_add(s, d, a, y, x0, x1 - 1, bg, &p, prev1);
+				}
+				if (ret) {
 					snprintf(err, err_len,
 						 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
 						 s->run_cap);
@@ -541,12 +577,9 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 }
 
 /* Components: resolve roots, accumulate statistics. */
-static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
-			 int *overflow)
+static size_t components(rec_session *s, int *overflow)
 {
 	size_t i, n = 0;
-	int ly = -1, ta = 0, tb = 0;
-	float f = 0;
 
 	*overflow = 0;
 	for (i = 0; i < s->n_runs; i++) {
@@ -577,16 +610,7 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 	for (i = 0; i < s->n_runs; i++) {
 		const struct rec_run *r = &s->runs[i];
 		struct rec_comp *c = &s->comps[-r->parent - 1];
-		const int xm = (r->x0 + r->x1) / 2;
-		float bg;
 
-		/* bg_at, with the row's interpolation weights kept (runs come row by row) */
-		if (r->y != ly) {
-			ly = r->y;
-			ylerp(s, ly, &ta, &tb, &f);
-		}
-		bg = (1 - f) * s->bg_rows[(size_t)ta * s->w + xm] +
-		     f * s->bg_rows[(size_t)tb * s->w + xm];
 		if (r->x0 < c->xmin)
 			c->xmin = r->x0;
 		if (r->x1 > c->xmax)
@@ -594,37 +618,17 @@ static size_t components(rec_session *s, const cvw_image *d, const cvw_image *a,
 		if (r->y > c->ymax)
 			c->ymax = r->y;
 		c->area += r->x1 - r->x0 + 1;
-		{
-			/* the run's sums locally (the image bytes may alias c) */
-			double sum = 0, sx = 0, sxx = 0;
-			float peak = c->peak;
-			int px = -1, x;
-
-			for (x = r->x0; x <= r->x1; x++) {
-				float v = px_diff(d, a, x, r->y) - bg;
-
-				if (v > peak) {
-					peak = v;
-					px = x;
-				}
-				if (v > 0) {
-					sum += v;
-					sx += v * x;
-					sxx += (double)v * x * x;
-				}
-			}
-			if (px >= 0) {
-				c->peak = peak;
-				c->px = px;
-				c->py = r->y;
-			}
-			c->sum += sum;
-			c->sx += sx;
-			c->sy += sum * r->y;
-			c->sxx += sxx;
-			c->syy += sum * r->y * r->y;
-			c->sxy += sx * r->y;
+		if (r->peak > c->peak) {
+			c->peak = r->peak;
+			c->px = r->px;
+			c->py = r->y;
 		}
+		c->sum += r->sum;
+		c->sx += r->sx;
+		c->sy += r->sum * r->y;
+		c->sxx += r->sxx;
+		c->syy += r->sum * r->y * r->y;
+		c->sxy += r->sx * r->y;
 	}
 	return n;
 }
@@ -1422,7 +1426,7 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	ret = segment(s, d, a, err, err_len);
 	if (ret)
 		return ret;
-	nc = components(s, d, a, &overflow);
+	nc = components(s, &overflow);
 	if (overflow) {
 		snprintf(err, err_len, "more than %zu blobs: raise the dot capacity",
 			 s->comp_cap);

@@ -35,6 +35,10 @@ static inline int rec_iround(double x)
 struct rec_run {
 	int32_t y, x0, x1; /* inclusive */
 	int32_t parent;    /* union-find; after resolution: component index */
+	/* over the run, background-subtracted, clipped >= 0 */
+	double sum, sx, sxx;
+	float peak;        /* the run's brightest pixel (not clipped) */
+	int32_t px;
 };
 
 /* Statistics of one connected component. */
@@ -122,6 +126,7 @@ struct rec_session {
 	uint8_t *pray_c_ok;   /* n_labels */
 	uint8_t *pray_ok;
 	double *cray;         /* dot_cap x 6: camera ray of each dot (camera frame) */
+	uint8_t *cray_ok;     /* dot_cap: cray computed */
 	int32_t *label_dot;   /* n_labels: dot index or -1 */
 	float *label_depth;   /* n_labels: depth of the labelled dot */
 	int32_t *comp_of;     /* dot_cap: lattice component */

@@ -71,6 +71,7 @@ int rec_label_alloc(rec_session *s)
 	s->label_dot = calloc(s->n_labels, sizeof(*s->label_dot));
 	s->label_depth = calloc(s->n_labels, sizeof(*s->label_depth));
 	s->cray = calloc(cap * 6, sizeof(*s->cray));
+	s->cray_ok = calloc(cap, 1);
 	s->comp_of = calloc(cap, sizeof(*s->comp_of));
 	s->dot_depth = calloc(cap, sizeof(*s->dot_depth));
 	s->dot_miss = calloc(cap, sizeof(*s->dot_miss));
@@ -82,7 +83,7 @@ int rec_label_alloc(rec_session *s)
 				sizeof(*s->miss_region));
 	if (!s->pray || !s->pray_ok || !s->pray_c || !s->pray_c_ok ||
 	    !s->label_dot || !s->label_depth ||
-	    !s->cray || !s->comp_of || !s->dot_depth || !s->dot_miss ||
+	    !s->cray || !s->cray_ok || !s->comp_of || !s->dot_depth || !s->dot_miss ||
 	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand || !s->miss_region)
 		return -ENOMEM;
 	/*
@@ -135,6 +136,7 @@ void rec_label_free(rec_session *s)
 	free(s->label_dot);
 	free(s->label_depth);
 	free(s->cray);
+	free(s->cray_ok);
 	free(s->comp_of);
 	free(s->dot_depth);
 	free(s->dot_miss);
@@ -188,14 +190,29 @@ static int predict(const rec_session *s, size_t l, double z, double uv[2])
 	return calib_camera_project(&s->st->camera, x, uv);
 }
 
+/* The camera ray of dot i (camera frame), computed when first needed. */
+static const double *cam_ray(rec_session *s, size_t i)
+{
+	if (!s->cray_ok[i]) {
+		const calib_station *st = s->st;
+		double uv[2] = { s->dots[i].u, s->dots[i].v }, o[3], d[3];
+
+		calib_camera_undistort(&st->camera, uv, 1, uv);
+		calib_camera_ray(st, uv[0], uv[1], o, d);
+		ray_to_camera(st, o, d, s->cray + 6 * i);
+		s->cray_ok[i] = 1;
+	}
+	return s->cray + 6 * i;
+}
+
 /* Triangulates dot i with label l: miss (mm, < 0 if parallel), depth, xyz. */
-static double tri(const rec_session *s, size_t i, size_t l, double *depth,
+static double tri(rec_session *s, size_t i, size_t l, double *depth,
 		  double xs[3])
 {
+	const double *c = cam_ray(s, i);
 	double x[3], miss;
 
-	miss = rec_rays_midpoint(s->cray + 6 * i, s->cray + 6 * i + 3,
-				 s->pray + 6 * l, s->pray + 6 * l + 3, x);
+	miss = rec_rays_midpoint(c, c + 3, s->pray + 6 * l, s->pray + 6 * l + 3, x);
 	if (miss < 0)
 		return -1;
 	*depth = x[2];
@@ -234,18 +251,13 @@ static void cand_add(rec_session *s, size_t i, int32_t label, double depth,
 
 #define CAND_LAZY 0xff /* n_cand: candidates not computed yet */
 
-/* The camera ray of every dot; candidates are computed when first needed. */
+/* Camera rays and candidates are computed when first needed. */
 static void camera_rays(rec_session *s)
 {
-	const calib_station *st = s->st;
 	size_t i;
 
 	for (i = 0; i < s->n_dots; i++) {
-		double uv[2] = { s->dots[i].u, s->dots[i].v }, o[3], d[3];
-
-		calib_camera_undistort(&st->camera, uv, 1, uv);
-		calib_camera_ray(st, uv[0], uv[1], o, d);
-		ray_to_camera(st, o, d, s->cray + 6 * i);
+		s->cray_ok[i] = 0;
 		s->n_cand[i] = CAND_LAZY;
 	}
 }
@@ -365,8 +377,7 @@ static void dot_cands(rec_session *s, size_t i)
 {
 	const calib_station *st = s->st;
 	const calib_projector *p = &st->projector;
-	const double *o = s->cray + 6 * i, *d = s->cray + 6 * i + 3;
-	const double *c0 = o, *dc = d;
+	const double *c0, *dc;
 	double pc = 0, pr = 0;
 	int32_t seen[SEEN_MAX];
 	int k, have = 0, n_seen = 0;
@@ -374,6 +385,8 @@ static void dot_cands(rec_session *s, size_t i)
 	if (s->n_cand[i] != CAND_LAZY)
 		return;
 	s->n_cand[i] = 0;
+	c0 = cam_ray(s, i);
+	dc = c0 + 3;
 	if (dc[2] <= 1e-9)
 		return;
 	for (k = 0; k < N_SAMPLES; k++) {
