@@ -305,9 +305,10 @@ static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
 
 /*
  * The grid nodes within GRID_TOL of the segment (pc, pr) - (gc, gr), tried
- * as candidates of dot i. Scanned along the segment's major axis: for each
- * integer coordinate there, only the few nodes across it that can lie
- * within the tolerance are measured.
+ * as candidates of dot i. Scanned along the segment's major axis a: at an
+ * integer a, the nodes near the segment lie within GRID_TOL (1 + |slope|)
+ * of the segment's minor coordinate there (a clamped to the segment),
+ * which leaves one or two nodes to measure exactly.
  */
 static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 		      double gc, double gr, int32_t *seen, int *n_seen)
@@ -317,10 +318,11 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 	const int horiz = fabs(ex) >= fabs(ey);
 	/* major axis a, minor axis b */
 	const double a0 = horiz ? pc : pr, a1 = horiz ? gc : gr;
-	const double b0 = horiz ? pr : pc, b1 = horiz ? gr : gc;
-	const double inv_a = a1 != a0 ? 1 / (a1 - a0) : 0;
+	const double b0 = horiz ? pr : pc;
+	const double m = a1 != a0 ? (horiz ? ey / ex : ex / ey) : 0;
+	const double wb = GRID_TOL * (1 + fabs(m));
 	const int na = horiz ? s->cols : s->rows, nb = horiz ? s->rows : s->cols;
-	double lo = a0 < a1 ? a0 : a1, hi = a0 < a1 ? a1 : a0;
+	const double lo = a0 < a1 ? a0 : a1, hi = a0 < a1 ? a1 : a0;
 	int ia0 = rec_iceil(lo - GRID_TOL), ia1 = rec_ifloor(hi + GRID_TOL), ia;
 
 	if (ia0 < 0)
@@ -328,37 +330,16 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 	if (ia1 > na - 1)
 		ia1 = na - 1;
 	for (ia = ia0; ia <= ia1; ia++) {
-		/* the part of the segment within GRID_TOL of this line of nodes */
-		double ta, tb, blo, bhi, ba, bb;
-		int ib0, ib1, ib;
+		const double ac = ia < lo ? lo : ia > hi ? hi : ia;
+		const double bc = b0 + (ac - a0) * m;
+		int ib0 = rec_iceil(bc - wb), ib1 = rec_ifloor(bc + wb), ib;
 
-		if (a1 != a0) {
-			ta = (ia - GRID_TOL - a0) * inv_a;
-			tb = (ia + GRID_TOL - a0) * inv_a;
-			if (ta > tb) {
-				double t = ta;
-
-				ta = tb;
-				tb = t;
-			}
-			ta = ta < 0 ? 0 : ta > 1 ? 1 : ta;
-			tb = tb < 0 ? 0 : tb > 1 ? 1 : tb;
-		} else {
-			ta = 0;
-			tb = 1;
-		}
-		ba = b0 + ta * (b1 - b0);
-		bb = b0 + tb * (b1 - b0);
-		blo = (ba < bb ? ba : bb) - GRID_TOL;
-		bhi = (ba < bb ? bb : ba) + GRID_TOL;
-		ib0 = rec_iceil(blo);
-		ib1 = rec_ifloor(bhi);
 		if (ib0 < 0)
 			ib0 = 0;
 		if (ib1 > nb - 1)
 			ib1 = nb - 1;
 		for (ib = ib0; ib <= ib1; ib++) {
-			int q = horiz ? ia : ib, r = horiz ? ib : ia;
+			const int q = horiz ? ia : ib, r = horiz ? ib : ia;
 			double t, dx, dy;
 
 			t = ((q - pc) * ex + (r - pr) * ey) * inv_L2;
