@@ -271,6 +271,31 @@ static void hist_median_mad8(const uint16_t *hist, size_t n, float *med,
 	*mad = (float)r;
 }
 
+/* The tiles' interpolation weights along x, the same for every frame. */
+void rec_xlerp(rec_session *s)
+{
+	const int T = s->tile;
+	int x;
+
+	for (x = 0; x < s->w; x++) {
+		double fx = (x + 0.5) / T - 0.5;
+		int t0 = rec_ifloor(fx);
+		double f = fx - t0;
+
+		if (t0 < 0) {
+			s->xl_ta[x] = s->xl_tb[x] = 0;
+			f = 0;
+		} else if (t0 >= s->ntx - 1) {
+			s->xl_ta[x] = s->xl_tb[x] = s->ntx - 1;
+			f = 0;
+		} else {
+			s->xl_ta[x] = t0;
+			s->xl_tb[x] = t0 + 1;
+		}
+		s->xl_f[x] = f;
+	}
+}
+
 /* Background and noise of every tile, then the interpolated rows. */
 static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 {
@@ -321,25 +346,13 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 			s->tile_sig[ty * s->ntx + tx] = mad;
 		}
 	}
-	/* Along x: linear between tile centres, constant beyond. */
+	/* Along x: linear between tile centres, constant beyond (rec_xlerp) */
 	for (ty = 0; ty < s->nty; ty++) {
 		for (x = 0; x < s->w; x++) {
-			double fx = (x + 0.5) / T - 0.5;
-			int t0 = rec_ifloor(fx);
-			double f = fx - t0;
-			int ta, tb;
+			const int ta = s->xl_ta[x], tb = s->xl_tb[x];
+			const double f = s->xl_f[x];
 			float bg, sg;
 
-			if (t0 < 0) {
-				ta = tb = 0;
-				f = 0;
-			} else if (t0 >= s->ntx - 1) {
-				ta = tb = s->ntx - 1;
-				f = 0;
-			} else {
-				ta = t0;
-				tb = t0 + 1;
-			}
 			bg = (float)((1 - f) * s->tile_bg[ty * s->ntx + ta] +
 				     f * s->tile_bg[ty * s->ntx + tb]);
 			sg = (float)((1 - f) * s->tile_sig[ty * s->ntx + ta] +
@@ -673,11 +686,11 @@ static void gauss_row(double t0, double inv, double c, int n, double *w)
 }
 
 /*
- * A window row's stride: a whole number of 4-float vectors, 16 floats for
- * the usual windows (up to 16 wide) so that their moments run on
- * registers.
+ * A window row's stride: a whole number of 4-float vectors, 12 or 16
+ * floats for the usual windows (up to 16 wide) so that their moments run
+ * on registers.
  */
-#define WIN_STRIDE(W) ((W) <= 16 ? 16 : ((W) + 3) & ~3)
+#define WIN_STRIDE(W) ((W) <= 12 ? 12 : (W) <= 16 ? 16 : ((W) + 3) & ~3)
 
 /*
  * Background-subtracted window of radius R around (cx, cy) into s->win
@@ -869,6 +882,48 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 }
 
 /*
+ * The columns of a window (rows of 4 nv floats) weighted by wy, wy dy and
+ * wy dy^2 (dy = y + y0), into C0, C1, C2: the moment loop of refine for a
+ * known nv, so that the accumulators stay in registers.
+ */
+static inline __attribute__((always_inline)) void
+moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
+	    rec_v4f *C0, rec_v4f *C1, rec_v4f *C2)
+{
+	rec_v4f A0[4] = { { 0 } }, A1[4] = { { 0 } }, A2[4] = { { 0 } };
+	int y, k;
+
+	for (y = 0; y < W; y++) {
+		const float *row = win + (size_t)y * 4 * nv;
+		const double dy = y + y0;
+		float f0, f1, f2;
+		rec_v4f w0, w1, w2;
+
+		if (wy[y] < 1e-6)
+			continue;
+		f0 = (float)wy[y];
+		f1 = (float)(wy[y] * dy);
+		f2 = (float)(wy[y] * dy * dy);
+		w0 = (rec_v4f){ f0, f0, f0, f0 };
+		w1 = (rec_v4f){ f1, f1, f1, f1 };
+		w2 = (rec_v4f){ f2, f2, f2, f2 };
+		for (k = 0; k < nv; k++) {
+			rec_v4f r;
+
+			memcpy(&r, row + 4 * k, sizeof(r));
+			A0[k] += w0 * r;
+			A1[k] += w1 * r;
+			A2[k] += w2 * r;
+		}
+	}
+	for (k = 0; k < nv; k++) {
+		C0[k] = A0[k];
+		C1[k] = A1[k];
+		C2[k] = A2[k];
+	}
+}
+
+/*
  * Sub-pixel centroid by the adaptive Gaussian-weighted centroid (weights
  * separable, on a cached background-subtracted window). With fixed_sw > 0
  * the weight's width stays fixed_sw. Returns 0 and fills the dot, or -1 if
@@ -919,38 +974,12 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then
 		 * those columns weighted by wx, wx dx, wx dx^2.
 		 */
-		if (nv == 4) {
-			/* the same, with the trip count known: on registers */
-			rec_v4f A0[4] = { { 0 } }, A1[4] = { { 0 } }, A2[4] = { { 0 } };
-
-			for (y = 0; y < W; y++) {
-				const float *row = s->win + (size_t)y * 16;
-				const double dy = cy - R + y - v;
-				float f0, f1, f2;
-				rec_v4f w0, w1, w2;
-
-				if (wy[y] < 1e-6)
-					continue;
-				f0 = (float)wy[y];
-				f1 = (float)(wy[y] * dy);
-				f2 = (float)(wy[y] * dy * dy);
-				w0 = (rec_v4f){ f0, f0, f0, f0 };
-				w1 = (rec_v4f){ f1, f1, f1, f1 };
-				w2 = (rec_v4f){ f2, f2, f2, f2 };
-				for (k = 0; k < 4; k++) {
-					rec_v4f r;
-
-					memcpy(&r, row + 4 * k, sizeof(r));
-					A0[k] += w0 * r;
-					A1[k] += w1 * r;
-					A2[k] += w2 * r;
-				}
-			}
-			for (k = 0; k < 4; k++) {
-				C0[k] = A0[k];
-				C1[k] = A1[k];
-				C2[k] = A2[k];
-			}
+		if (nv == 3 || nv == 4) {
+			/* the usual windows: the trip count known, on registers */
+			if (nv == 3)
+				moment_cols(s->win, W, 3, wy, cy - R - v, C0, C1, C2);
+			else
+				moment_cols(s->win, W, 4, wy, cy - R - v, C0, C1, C2);
 		} else {
 			for (k = 0; k < nv; k++)
 				C0[k] = C1[k] = C2[k] = (rec_v4f){ 0, 0, 0, 0 };

@@ -89,6 +89,8 @@ struct rec_session {
 	int32_t *thr_int;     /* w: integer threshold of the current rows */
 	int16_t *thr_i16;     /* w: the same for 8-bit frames */
 	float *bg_rows;       /* nty x w: background interpolated along x */
+	int32_t *xl_ta, *xl_tb; /* w: the tiles either side of column x */
+	double *xl_f;         /* w: the weight of xl_tb */
 	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	uint16_t *zero_row;   /* w: the ambient when there is none */
 
@@ -155,6 +157,7 @@ int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
 			 int32_t skip, double *dist);
 /* quickselect: the k-th smallest of a[0..n-1] (reorders a) */
 float rec_select(float *a, size_t n, size_t k);
+void rec_xlerp(rec_session *s);
 
 /* label.c */
 int rec_label_alloc(rec_session *s);

@@ -151,6 +151,9 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->thr_int, (size_t)width);
 	ALLOC(s->thr_i16, (size_t)width);
 	ALLOC(s->bg_rows, (size_t)s->nty * width);
+	ALLOC(s->xl_ta, (size_t)width);
+	ALLOC(s->xl_tb, (size_t)width);
+	ALLOC(s->xl_f, (size_t)width);
 	ALLOC(s->mask, ((size_t)width + 63) / 64);
 	ALLOC(s->zero_row, (size_t)width);
 	s->run_cap = (size_t)width * height / 32;
@@ -166,6 +169,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 		for (i = 0; i < REC_RING_CACHE; i++)
 			s->ring_set[i].rr = -1;
 	}
+	rec_xlerp(s);
 	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
 	ALLOC(s->dot_bg, dot_cap);
@@ -216,6 +220,9 @@ void rec_session_free(rec_session *s)
 	free(s->thr_int);
 	free(s->thr_i16);
 	free(s->bg_rows);
+	free(s->xl_ta);
+	free(s->xl_tb);
+	free(s->xl_f);
 	free(s->mask);
 	free(s->zero_row);
 	free(s->runs);
