@@ -91,6 +91,7 @@ struct surf_mclain {
 	double x0, y0, x1, y1, ix, iy;
 	double cw, ch; /* cell width and height (0 with ix, iy 0) */
 	double gxm, gym; /* gx - 1, gy - 1 */
+	double cw2, ch2; /* cw^2, ch^2 */
 	/* Cells are stored by tiles of 8 x 8 (tile rows of tiles, row-major
 	 * inside a tile): neighbours in the plane stay near in memory, which
 	 * keeps a growing front within few pages. tshift 0: plain rows. */
@@ -353,6 +354,8 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->gym = m->gy - 1;
 	m->cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
 	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	m->cw2 = m->cw * m->cw;
+	m->ch2 = m->ch * m->ch;
 	/* tiles only when both sides have 8 cells: the padding then stays
 	 * below gx gy + 127 (and plain rows if it would not fit) */
 	m->tshift = m->gx >= 8 && m->gy >= 8 ? 3 : 0;
@@ -588,6 +591,8 @@ typedef struct search {
 	double hp_k, hp_a, hp_b; /* side of the cell corner furthest left */
 	int has_circ; /* the best point's circle, for pruning cells */
 	double ccx, ccy, cr, cm;
+	/* the circle for cell_skip, in cell units: centre, radius^2 */
+	double ccxc, ccyc, cr2;
 	double rout2, rin2; /* surely outside beyond, surely inside within */
 #if defined(__SSE2__)
 	/* the float key search (scan_cell_key), two lanes */
@@ -605,21 +610,27 @@ typedef struct search {
 static ALWAYS_INLINE int cell_skip(const surf_mclain *m, const search *s,
 				   int ci, int cj)
 {
-	double cw = m->cw, ch = m->ch;
-	double x0, x1, y0, y1, ex, ey;
+	double x, y, ex, ey;
 
 	if (!s->cell_tests)
 		return 0;
-	/* the corner's side value, linear in (ci, cj); the circle test
-	 * (s->cr is infinite while there is no circle); one branch */
-	x0 = m->x0 + (ci - 0.01) * cw;
-	x1 = x0 + 1.02 * cw;
-	y0 = m->y0 + (cj - 0.01) * ch;
-	y1 = y0 + 1.02 * ch;
-	ex = dmax(dmax(x0 - s->ccx, s->ccx - x1), 0.0);
-	ey = dmax(dmax(y0 - s->ccy, s->ccy - y1), 0.0);
+	/* the corner's side value, linear in (ci, cj); the circle test in
+	 * cell units, on the cell widened by 1 % (s->cr2 is infinite while
+	 * there is no circle); one branch */
+	x = ci - s->ccxc;
+	y = cj - s->ccyc;
+	ex = dmax(dmax(x - 0.01, -1.01 - x), 0.0);
+	ey = dmax(dmax(y - 0.01, -1.01 - y), 0.0);
 	return (s->hp_k + s->hp_a * ci + s->hp_b * cj < 0.0) |
-	       (ex * ex + ey * ey > s->cr * s->cr);
+	       (ex * ex * m->cw2 + ey * ey * m->ch2 > s->cr2);
+}
+
+/* The circle (ccx, ccy, cr) in cell units for cell_skip. */
+static inline void circle_cells(const surf_mclain *m, search *s)
+{
+	s->ccxc = (s->ccx - m->x0) * m->ix;
+	s->ccyc = (s->ccy - m->y0) * m->iy;
+	s->cr2 = s->cr * s->cr;
 }
 
 static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
@@ -679,6 +690,7 @@ static ALWAYS_INLINE void scan_cell(surf_mclain *m, search *s, int ci, int cj)
 			s->rout2 = ro * ro;
 			s->rin2 = ri > 0.0 ? ri * ri : 0.0;
 			s->cr = s->cr + s->cm;
+			circle_cells(m, s);
 		}
 	}
 }
@@ -749,15 +761,18 @@ static ALWAYS_INLINE void scan_range_key(surf_mclain *m, search *s,
 			c49);
 		__m128d tl = _mm_or_pd(_mm_and_pd(left, t),
 				       _mm_andnot_pd(left, inf));
-		__m128d lo = _mm_or_pd(_mm_and_pd(left, _mm_sub_pd(t, err)),
-				       _mm_andnot_pd(left, inf));
+		/* inf or NaN where not left: the operand order of min and
+		 * max below lets NaN change nothing */
+		__m128d lo = _mm_sub_pd(tl, err);
 		__m128d better = _mm_cmplt_pd(tl, vt);
 
 		vn = _mm_or_pd(vn, near);
 		vt = _mm_min_pd(tl, vt);
 		vb = _mm_or_pd(_mm_and_pd(better, vq), _mm_andnot_pd(better, vb));
-		vl2 = _mm_min_pd(vl2, _mm_max_pd(vl1, lo));
-		vl1 = _mm_min_pd(vl1, lo);
+		/* max(vl1, NaN) = NaN, min(NaN, x) = x (MAXPD, MINPD return
+		 * the second operand when one is NaN) */
+		vl2 = _mm_min_pd(_mm_max_pd(vl1, lo), vl2);
+		vl1 = _mm_min_pd(lo, vl1);
 		vq = _mm_add_pd(vq, s->k22);
 	}
 	s->kt = vt;
@@ -884,8 +899,10 @@ static ALWAYS_INLINE void key_update(surf_mclain *m, search *s)
 				 s->dy * (pb[0] - s->pu[0]);
 		s->has_circ = circle_of(s->pu, s->pv, pb, s->best_orient,
 					&s->ccx, &s->ccy, &s->cr, &s->cm);
-		if (s->has_circ)
+		if (s->has_circ) {
 			s->cr += s->cm;
+			circle_cells(m, s);
+		}
 	}
 }
 #else
@@ -929,6 +946,8 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	 * could not be bounded later leaves the last one, still valid) */
 	s.ccx = s.ccy = s.cm = s.rout2 = s.rin2 = 0.0;
 	s.cr = INFINITY;
+	s.ccxc = s.ccyc = 0.0;
+	s.cr2 = INFINITY;
 	s.dx = s.pv[0] - s.pu[0];
 	s.dy = s.pv[1] - s.pu[1];
 #if HAVE_KEY_SEARCH
@@ -986,20 +1005,28 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 			scan_row_key(m, &s, a, b, cj - 1);
 		if (in_range(cj + 1, lim.j0, lim.j1))
 			scan_row_key(m, &s, a, b, cj + 1);
-		key_update(m, &s);
-		if (s.changed && s.has_circ)
-			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
+		/* the first circle may settle it already (any circle of a
+		 * point left of the line bounds the search) */
 		R0 = 2;
-		if (s.best == SURF_NONE) {
-			box h = halfplane_box(m, s.pu, s.pv);
-
-			if (h.i0 > h.i1 || h.j0 > h.j1)
-				R0 = -1;
-			lim = h;
-		}
-		if (ci - 1 <= lim.i0 && ci + 1 >= lim.i1 && cj - 1 <= lim.j0 &&
-		    cj + 1 >= lim.j1)
+		if (s.best != SURF_NONE && ci - 1 <= lim.i0 &&
+		    ci + 1 >= lim.i1 && cj - 1 <= lim.j0 && cj + 1 >= lim.j1) {
+			s.best = key_best(&s);
 			R0 = -1;
+		} else {
+			key_update(m, &s);
+			if (s.changed && s.has_circ)
+				circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
+			if (s.best == SURF_NONE) {
+				box h = halfplane_box(m, s.pu, s.pv);
+
+				if (h.i0 > h.i1 || h.j0 > h.j1)
+					R0 = -1;
+				lim = h;
+			}
+			if (ci - 1 <= lim.i0 && ci + 1 >= lim.i1 &&
+			    cj - 1 <= lim.j0 && cj + 1 >= lim.j1)
+				R0 = -1;
+		}
 	}
 #endif
 	for (int R = R0; R >= 0; R++) {
