@@ -225,12 +225,12 @@ int main(int argc, char **argv)
 
 	printf("# detection on %s (%dx%d, %d-bit), median of %d runs\n", dots_path,
 	       dots.width, dots.height, dots.depth, reps);
-	printf("%-34s %10s %8s %8s %8s %12s\n", "detector", "CPU ms", "dots",
-	       "found %", "false", "RMS px");
+	printf("%-34s %10s %8s %8s %8s %8s %12s\n", "detector", "CPU ms", "best",
+	       "dots", "found %", "false", "RMS px");
 	{
 		size_t found = 0, falsed = 0;
 		double rms = 0;
-		double mo = median(t_ours, reps), mb = median(t_blob, reps);
+		double mo = median(t_ours, reps), mb = median(t_blob, reps), md;
 
 		ret = rec_detect(s, &dots, &amb, &res, err, sizeof(err));
 		for (k = 0; k < res.n_dots; k++) {
@@ -239,8 +239,8 @@ int main(int argc, char **argv)
 		}
 		if (truth)
 			accuracy(truth, n_truth, uv, res.n_dots, &found, &falsed, &rms);
-		printf("%-34s %10.2f %8zu %8.2f %8zu %12.4f\n",
-		       "ours (diff inside)", mo, res.n_dots,
+		printf("%-34s %10.2f %8.2f %8zu %8.2f %8zu %12.4f\n",
+		       "ours (diff inside)", mo, t_ours[0], res.n_dots,
 		       n_vis ? 100.0 * found / n_vis : 0, falsed, rms);
 		for (k = 0; k < n_blobs && k < cap; k++) {
 			uv[2 * k] = blobs[k].u;
@@ -249,11 +249,12 @@ int main(int argc, char **argv)
 		if (truth)
 			accuracy(truth, n_truth, uv, n_blobs < cap ? n_blobs : cap,
 				 &found, &falsed, &rms);
-		printf("%-34s %10.2f %8zu %8.2f %8zu %12.4f\n",
-		       "OpenCV SimpleBlobDetector", mb, n_blobs,
+		printf("%-34s %10.2f %8.2f %8zu %8.2f %8zu %12.4f\n",
+		       "OpenCV SimpleBlobDetector", mb, t_blob[0], n_blobs,
 		       n_vis ? 100.0 * found / n_vis : 0, falsed, rms);
-		printf("%-34s %10.2f\n", "  (+ its 8-bit difference image)",
-		       median(t_diff, reps));
+		md = median(t_diff, reps); /* sorts: t_diff[0] is the best after it */
+		printf("%-34s %10.2f %8.2f\n", "  (+ its 8-bit difference image)",
+		       md, t_diff[0]);
 		printf("speed-up (peer / ours)             %10.1fx\n", mb / mo);
 	}
 	rec_session_free(s);
@@ -282,10 +283,14 @@ int main(int argc, char **argv)
 				return 1;
 			}
 		}
-		printf("\n# frames to points (detect, label, triangulate, segment), median of %d runs\n",
+		printf("\n# frames to points (detect, label, triangulate, segment), CPU ms, median and best of %d runs\n",
 		       reps);
-		printf("%-34s %10.2f ms  (%zu dots -> %zu points)\n", "ours, whole scan",
-		       median(t_full, reps), res.n_dots, res.n_points);
+		{
+			double mf = median(t_full, reps); /* sorts t_full */
+
+			printf("%-34s %10.2f %8.2f  (%zu dots -> %zu points)\n",
+			       "ours, whole scan", mf, t_full[0], res.n_dots, res.n_points);
+		}
 		if (truth) {
 			truth_score sc;
 
