@@ -1359,6 +1359,10 @@ static int seg_blocks(const double *const v[3], const double *s0,
 
 		os0[e] = sgn(surf_orient2d_fast(p, q, s0));
 		os1[e] = sgn(surf_orient2d_fast(p, q, s1));
+		/* wholly right of an edge's line (the triangle is on its
+		 * left): the segment cannot meet the triangle */
+		if (os0[e] < 0 && os1[e] < 0)
+			return 0;
 		/* an endpoint inside an edge */
 		if ((os0[e] == 0 && on_open_segment(p, q, s0)) ||
 		    (os1[e] == 0 && on_open_segment(p, q, s1)))
