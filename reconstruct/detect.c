@@ -883,16 +883,19 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 
 /*
  * The columns of a window (rows of 4 nv floats) weighted by wy, wy dy and
- * wy dy^2 (dy = y + y0), into C0, C1, C2: the moment loop of refine for a
- * known nv, so that the accumulators stay in registers.
+ * wy dy^2 (dy = y + y0), into C0, C1, C2: the moment loop of refine, inlined
+ * for each known nv so that the accumulators stay in registers.
  */
 static inline __attribute__((always_inline)) void
 moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
 	    rec_v4f *C0, rec_v4f *C1, rec_v4f *C2)
 {
-	rec_v4f A0[4] = { { 0 } }, A1[4] = { { 0 } }, A2[4] = { { 0 } };
+	rec_v4f A0[WIN_STRIDE(REC_WIN_MAX) / 4], A1[WIN_STRIDE(REC_WIN_MAX) / 4];
+	rec_v4f A2[WIN_STRIDE(REC_WIN_MAX) / 4];
 	int y, k;
 
+	for (k = 0; k < nv; k++)
+		A0[k] = A1[k] = A2[k] = (rec_v4f){ 0, 0, 0, 0 };
 	for (y = 0; y < W; y++) {
 		const float *row = win + (size_t)y * 4 * nv;
 		const double dy = y + y0;
@@ -965,7 +968,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		rec_v4f C2[WIN_STRIDE(REC_WIN_MAX) / 4];
 		float c0[WIN_STRIDE(REC_WIN_MAX)], c1[WIN_STRIDE(REC_WIN_MAX)];
 		float c2[WIN_STRIDE(REC_WIN_MAX)];
-		int x, y, k;
+		int x;
 
 		gauss_row(cx - R - u, inv, ce, W, wx);
 		gauss_row(cy - R - v, inv, ce, W, wy);
@@ -974,39 +977,13 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then
 		 * those columns weighted by wx, wx dx, wx dx^2.
 		 */
-		if (nv == 3 || nv == 4) {
-			/* the usual windows: the trip count known, on registers */
-			if (nv == 3)
-				moment_cols(s->win, W, 3, wy, cy - R - v, C0, C1, C2);
-			else
-				moment_cols(s->win, W, 4, wy, cy - R - v, C0, C1, C2);
-		} else {
-			for (k = 0; k < nv; k++)
-				C0[k] = C1[k] = C2[k] = (rec_v4f){ 0, 0, 0, 0 };
-			for (y = 0; y < W; y++) {
-				const float *row = s->win + (size_t)y * WS;
-				double dy = cy - R + y - v;
-				float f0, f1, f2;
-				rec_v4f w0, w1, w2;
-
-				if (wy[y] < 1e-6)
-					continue;
-				f0 = (float)wy[y];
-				f1 = (float)(wy[y] * dy);
-				f2 = (float)(wy[y] * dy * dy);
-				w0 = (rec_v4f){ f0, f0, f0, f0 };
-				w1 = (rec_v4f){ f1, f1, f1, f1 };
-				w2 = (rec_v4f){ f2, f2, f2, f2 };
-				for (k = 0; k < nv; k++) {
-					rec_v4f r;
-
-					memcpy(&r, row + 4 * k, sizeof(r));
-					C0[k] += w0 * r;
-					C1[k] += w1 * r;
-					C2[k] += w2 * r;
-				}
-			}
-		}
+		/* the usual windows with the trip count known, on registers */
+		if (nv == 3)
+			moment_cols(s->win, W, 3, wy, cy - R - v, C0, C1, C2);
+		else if (nv == 4)
+			moment_cols(s->win, W, 4, wy, cy - R - v, C0, C1, C2);
+		else
+			moment_cols(s->win, W, nv, wy, cy - R - v, C0, C1, C2);
 		memcpy(c0, C0, (size_t)WS * sizeof(float));
 		memcpy(c1, C1, (size_t)WS * sizeof(float));
 		memcpy(c2, C2, (size_t)WS * sizeof(float));
