@@ -67,8 +67,11 @@ int cvw_image_decode(const void *buf, size_t len, cvw_image *out, char *err,
 int cvw_image_encode_png(const cvw_image *img, unsigned char **buf,
 			 size_t *len, char *err, size_t err_len);
 
-/* zlib levels: the fixtures' default, and the fast one for the frame path
- * (lossless too; a 1920x1200 frame in tens of milliseconds, not seconds). */
+/*
+ * zlib levels: the fixtures' default, and the fast one for the frame path
+ * (lossless too; a 1920x1200 frame in tens of milliseconds, not seconds).
+ * Levels 1 to 3 code Huffman only (no match search).
+ */
 #define CVW_PNG_LEVEL_DEFAULT 6
 #define CVW_PNG_LEVEL_FAST 1
 
