@@ -1349,13 +1349,16 @@ static int poly_locate(surf_mclain *m, size_t n_seg, const double *p,
  * Nonzero when boundary segment s0-s1 meets the counter-clockwise triangle
  * v[0..2] other than at its vertices or along its edges.
  */
-static int seg_blocks(const double *const v[3], const double *s0,
-		      const double *s1)
+static ALWAYS_INLINE int seg_blocks(const double *const v[3],
+				    const double *s0, const double *s1)
 {
 	int os0[3], os1[3];
 
-	for (int e = 0; e < 3; e++) {
-		const double *p = v[e], *q = v[(e + 1) % 3];
+	/* the edges at the apex v[2] first: a segment that hides a far
+	 * candidate crosses them */
+	for (int k = 0; k < 3; k++) {
+		int e = k == 2 ? 0 : k + 1;
+		const double *p = v[e], *q = v[e == 2 ? 0 : e + 1];
 
 		os0[e] = sgn(surf_orient2d_fast(p, q, s0));
 		os1[e] = sgn(surf_orient2d_fast(p, q, s1));
@@ -1390,17 +1393,23 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 		     const double *c)
 {
 	const double *v[3] = { a, b, c };
-	double xl = dmin(a[0], dmin(b[0], c[0])), xh = dmax(a[0], dmax(b[0], c[0]));
-	double yl = dmin(a[1], dmin(b[1], c[1])), yh = dmax(a[1], dmax(b[1], c[1]));
-	double cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
-	double ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	double xl, xh, yl, yh, cw = m->cw, ch = m->ch;
 	int i0, i1, j0, j1;
 	uint32_t st = 0;
 
+	xl = dmin(a[0], dmin(b[0], c[0]));
+	xh = dmax(a[0], dmax(b[0], c[0]));
+	yl = dmin(a[1], dmin(b[1], c[1]));
+	yh = dmax(a[1], dmax(b[1], c[1]));
+/* a segment whose bounding box misses the triangle's cannot meet it */
+#define SEG_OUT(s0_)                                                          \
+	((s0_)[0] < xl && (s0_)[2] < xl) || ((s0_)[0] > xh && (s0_)[2] > xh) || \
+		((s0_)[1] < yl && (s0_)[3] < yl) ||                           \
+		((s0_)[1] > yh && (s0_)[3] > yh)
 	if (m->last_block < m->n_poly) {
 		const double *s0 = m->segxy + 4 * (size_t)m->last_block;
 
-		if (seg_blocks(v, s0, s0 + 2))
+		if (!(SEG_OUT(s0)) && seg_blocks(v, s0, s0 + 2))
 			return 0;
 	}
 	i0 = cell_x(m, xl - 0.01 * cw);
@@ -1423,6 +1432,8 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 				if (m->seg_stamp[k] == st)
 					continue;
 				m->seg_stamp[k] = st;
+				if (SEG_OUT(s0))
+					continue;
 				if (seg_blocks(v, s0, s0 + 2)) {
 					m->last_block = k;
 					return 0;
@@ -1430,6 +1441,7 @@ static int tri_clear(surf_mclain *m, const double *a, const double *b,
 			}
 		}
 	}
+#undef SEG_OUT
 	return 1;
 }
 
