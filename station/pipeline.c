@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -328,6 +329,27 @@ static int w_bytes(FILE *f, const unsigned char *b, size_t n)
 	return fwrite(b, 1, n, f) == n ? 0 : -EIO;
 }
 
+/*
+ * One frame's PNG encoding, for a second thread: the two frames of a
+ * capture are encoded at once (OpenCV's encoder keeps no shared state).
+ */
+struct png_job {
+	const cvw_image *img;
+	unsigned char *buf;
+	size_t len;
+	int rc;
+	char msg[256];
+};
+
+static void *png_job_run(void *arg)
+{
+	struct png_job *j = arg;
+
+	j->rc = cvw_image_encode_png_level(j->img, CVW_PNG_LEVEL_FAST, &j->buf,
+					   &j->len, j->msg, sizeof(j->msg));
+	return NULL;
+}
+
 static int w_ambient(FILE *f, void *ctx)
 {
 	struct visit_data *d = ctx;
@@ -498,15 +520,27 @@ int st_pipeline_capture(st_pipeline *p, st_store *store,
 	if (rc < 0)
 		goto cancelled;
 
-	/* 5. The frames as grabbed, and visit.json. */
+	/* 5. The frames as grabbed (both at once), and visit.json. */
 	d.rr = &rr;
-	rc = cvw_image_encode_png_level(&p->seq.ambient, CVW_PNG_LEVEL_FAST,
-					&d.png_ambient, &d.len_ambient, m,
-					sizeof(m));
-	if (rc == 0)
+	{
+		struct png_job ja = { .img = &p->seq.ambient };
+		pthread_t th;
+		const int threaded = pthread_create(&th, NULL, png_job_run, &ja) == 0;
+
+		if (!threaded)
+			png_job_run(&ja);
 		rc = cvw_image_encode_png_level(&p->seq.dots, CVW_PNG_LEVEL_FAST,
 						&d.png_dots, &d.len_dots, m,
 						sizeof(m));
+		if (threaded)
+			pthread_join(th, NULL);
+		d.png_ambient = ja.buf;
+		d.len_ambient = ja.len;
+		if (rc == 0 && ja.rc < 0) {
+			rc = ja.rc;
+			snprintf(m, sizeof(m), "%s", ja.msg);
+		}
+	}
 	if (rc < 0) {
 		snprintf(err, err_len, "PNG: %s", m);
 		goto out;
