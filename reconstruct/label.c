@@ -111,13 +111,9 @@ int rec_label_alloc(rec_session *s)
 		 * Predictions (calib_dot_predict's ray: the table where valid,
 		 * else the model), kept in the camera frame where depth is z
 		 */
-		{
-			double o[3], d[3];
-
-			s->pray_c_ok[i] = calib_projector_ray(st, r, c, o, d) == 0;
-			if (s->pray_c_ok[i])
-				ray_to_camera(st, o, d, s->pray_c + 6 * i);
-		}
+		s->pray_c_ok[i] = calib_projector_ray(st, r, c, o, d) == 0;
+		if (s->pray_c_ok[i])
+			ray_to_camera(st, o, d, s->pray_c + 6 * i);
 	}
 	if (s->st->projector.marker_row < 0 ||
 	    s->st->projector.marker_row >= s->rows ||
