@@ -33,6 +33,18 @@
  * circle can hold a better one, and the search stops when the rings cover
  * them all. A line with nothing near searches only the part of the grid
  * left of it.
+ *
+ * Two searches share that walk. The key search (scan_cell_key, SSE2) goes
+ * first: every point of a bucket is taken, two at a time, without a
+ * data-dependent branch, by its float key t = (p - u).(p - v) /
+ * cross(v - u, p - u) (the same order as the in-circle test) with a proven
+ * error interval; the 3 x 3 buckets around the centre are read as three
+ * runs of a row. Its winner is taken only when it is certain: no point
+ * was too near the line to tell its side, and every other point's lower
+ * end lies above the winner's upper end. Otherwise (near-ties, cocircular
+ * points, near-collinear ones) the exact search (scan_cell) decides with
+ * the exact predicates, as described above. In constrained mode the key
+ * search's winner is taken when the boundary does not hide it.
  */
 #include <errno.h>
 #include <math.h>
