@@ -258,7 +258,7 @@ static void camera_rays(rec_session *s)
 	}
 }
 
-#define SEEN_MAX 8 /* labels tried last, for the nodes two segments share */
+#define SEEN_MAX 4 /* labels tried last, for the nodes two segments share */
 
 /* Label l as a candidate of dot i if its rays meet within the working range. */
 static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
