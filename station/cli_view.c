@@ -6,6 +6,13 @@
 
 #include "station/station.h"
 
+int st_have_display(void)
+{
+	const char *x = getenv("DISPLAY"), *w = getenv("WAYLAND_DISPLAY");
+
+	return (x && *x) || (w && *w);
+}
+
 int st_parse_size(const char *cmd, const char *s, int min, int *w, int *h)
 {
 	const char *arg = s;

@@ -1,6 +1,7 @@
 /*
- * What the viewer commands (station view, preview, edit-boundary) share:
- * the --size WxH option and a snapshot rendered offscreen into a PNG.
+ * What the viewer commands (station view, preview, edit-boundary, and
+ * model's --view) share: whether there is a display, the --size WxH
+ * option and a snapshot rendered offscreen into a PNG.
  * Messages go to stderr as "PROG: CMD: ...", CMD being the command's name
  * the caller passes; results are enum st_exit values. station/ only.
  */
@@ -14,6 +15,12 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/*
+ * An X11 or Wayland display named in the environment (DISPLAY or
+ * WAYLAND_DISPLAY set and not empty): 1, else 0.
+ */
+int st_have_display(void);
 
 /*
  * The --size WxH option: W and H whole numbers in min..8192 with an x or X

@@ -384,7 +384,7 @@ int st_cmd_edit_boundary(int argc, char **argv)
 				st_progname, vw_editor_message(ed));
 		goto out_free;
 	}
-	if (!getenv("DISPLAY") && !getenv("WAYLAND_DISPLAY")) {
+	if (!st_have_display()) {
 		fprintf(stderr, "%s: edit-boundary: no display (DISPLAY is not "
 				"set); use --script FILE to edit without one\n",
 			st_progname);

@@ -7,6 +7,7 @@
  * for comparison, keeping the earlier ones.
  */
 #include "station/cli_surface.h"
+#include "station/cli_view.h"
 #include "station/station.h"
 
 #include <getopt.h>
@@ -39,14 +40,6 @@ static void usage(FILE *f)
 		"  --edit-script FILE   the same correction from an edit script,\n"
 		"                  without a display (see station edit-boundary)\n"
 		"Exit: 0 ok, 1 failed, 2 usage, 3 bad input, 4 output not written.\n");
-}
-
-/* An X11 or Wayland display named in the environment. */
-static int have_display(void)
-{
-	const char *x = getenv("DISPLAY"), *w = getenv("WAYLAND_DISPLAY");
-
-	return (x && *x) || (w && *w);
 }
 
 int st_cmd_model(int argc, char **argv)
@@ -122,7 +115,7 @@ int st_cmd_model(int argc, char **argv)
 	snprintf(ply, sizeof(ply), "%s.ply", a);
 	if (st_file_exists(del))
 		d_path = del;
-	if (view && !have_display()) {
+	if (view && !st_have_display()) {
 		fprintf(stderr, "%s model: --%s needs a display (DISPLAY is not "
 				"set); nothing done\n",
 			st_progname, edit ? "edit" : "view");

@@ -336,8 +336,8 @@ int st_cmd_preview(int argc, char **argv)
 			st_progname);
 		return ST_EXIT_USAGE;
 	}
-	if (!out && !getenv("DISPLAY") && !getenv("WAYLAND_DISPLAY")) {
-		fprintf(stderr, "%s: preview: no display (DISPLAY is not set); "
+	if (!out && !st_have_display()) {
+		fprintf(stderr, "%s: preview: no display (DISPLAY is not set or empty); "
 				"use --snapshot OUT.png\n",
 			st_progname);
 		return ST_EXIT_DEVICE;

@@ -242,8 +242,8 @@ int st_cmd_view(int argc, char **argv)
 					ST_SNAPSHOT_SIZE);
 		goto out_free;
 	}
-	if (!getenv("DISPLAY") && !getenv("WAYLAND_DISPLAY")) {
-		fprintf(stderr, "%s: view: no display (DISPLAY is not set); use "
+	if (!st_have_display()) {
+		fprintf(stderr, "%s: view: no display (DISPLAY is not set or empty); use "
 				"--snapshot OUT.png to render without one\n",
 			st_progname);
 		ret = ST_EXIT_DEVICE;

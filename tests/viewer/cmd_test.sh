@@ -54,6 +54,9 @@ view_bad_input)
 view_no_display)
 	expect 5 env -u DISPLAY -u WAYLAND_DISPLAY "$station" view back
 	grep -q "no display" err.txt || fail "no reason given"
+	# set but empty counts as none too, as for station model --view
+	expect 5 env DISPLAY= WAYLAND_DISPLAY= "$station" view back
+	grep -q "no display" err.txt || fail "empty DISPLAY taken for a display"
 	expect 0 "$station" view --help
 	;;
 edit_script)
