@@ -81,9 +81,15 @@ static enum vw_mark_state mark_state(const rec_dot *d, int labelled)
 
 /*
  * The placement verdict from the subject's dots (points, or every dot
- * without labels): their centroid within 12 % of the picture's centre and
- * their box clear of the edges by 3 %.
+ * without labels): their centroid within 6 % of the picture's width of its
+ * centre left to right (the floor marks put the patient there: 80 mm at
+ * 1.3 m; the fixtures' centred subjects are within 2 %, the one moved 120
+ * mm sideways 10 % off) and within 12 % of its height up and down (the
+ * patient's height moves the back), and their box clear of the edges by 3 %.
  */
+#define PLACE_TOL_U 0.06
+#define PLACE_TOL_V 0.12
+
 static void placement(const vw_mark *m, size_t n, int labelled, int w, int h,
 		      char *out, size_t len)
 {
@@ -114,11 +120,12 @@ static void placement(const vw_mark *m, size_t n, int labelled, int w, int h,
 		snprintf(out, len, "SUBJECT CUT BY THE %s EDGE",
 			 lo_u < 0.03 * w ? "LEFT" : hi_u > 0.97 * w ? "RIGHT"
 				 : lo_v < 0.03 * h ? "TOP" : "BOTTOM");
-	else if (fabs(cu) > 0.12 || fabs(cv) > 0.12)
+	else if (fabs(cu) > PLACE_TOL_U)
 		snprintf(out, len, "SUBJECT %s OF CENTRE BY %.0f %%",
-			 fabs(cu) >= fabs(cv) ? (cu < 0 ? "LEFT" : "RIGHT")
-					      : (cv < 0 ? "ABOVE" : "BELOW"),
-			 100 * fmax(fabs(cu), fabs(cv)));
+			 cu < 0 ? "LEFT" : "RIGHT", 100 * fabs(cu));
+	else if (fabs(cv) > PLACE_TOL_V)
+		snprintf(out, len, "SUBJECT %s CENTRE BY %.0f %%",
+			 cv < 0 ? "ABOVE" : "BELOW", 100 * fabs(cv));
 	else
 		snprintf(out, len, "WELL PLACED");
 }

@@ -130,6 +130,12 @@ preview)
 	expect 0 "$station" preview --replay "$scan" --calib calib.yml --frames 2 --snapshot pv2.png
 	grep -q "POINTS, MARKER OK - WELL PLACED" err.txt || fail "status with calibration"
 	cmp -s pv.png pv2.png && fail "labels not shown"
+	# the subject moved 120 mm to the right is not well placed
+	if [ -f "$src/fixtures/scans/adolescent-shifted/dots.png" ]; then
+		expect 0 "$station" preview --replay "$src/fixtures/scans/adolescent-shifted" \
+			--calib calib.yml --snapshot pv3.png
+		grep -q "SUBJECT RIGHT OF CENTRE BY 10 %" err.txt || fail "the shifted subject passed as well placed"
+	fi
 	expect 3 "$station" preview --replay "$dir/nonexistent" --snapshot x.png
 	grep -q "nonexistent" err.txt || fail "missing scan not named"
 	expect 3 "$station" preview --replay "$scan" --calib "$dir/none.yml" --snapshot x.png
