@@ -190,8 +190,12 @@ static int line_append(surf_mclain *m, uint64_t k)
 
 	if (m->q_tail >= m->q_cap || m->n_open >= m->open_cap)
 		return ERR_INTERNAL;
-	while (m->table[s] != LINE_EMPTY)
+	/* k open already would mean a second triangle on its side */
+	while (m->table[s] != LINE_EMPTY) {
+		if (m->table[s] == k)
+			return ERR_INTERNAL;
 		s = (s + 1) & m->tmask;
+	}
 	m->table[s] = k;
 	m->n_open++;
 	m->queue[m->q_tail++] = k;
@@ -257,10 +261,9 @@ static int line_toggle(surf_mclain *m, uint32_t x, uint32_t y, int fresh)
 			line_delete(m, s);
 			return 0;
 		}
-		/* y->x open too would mean a second triangle on this side. */
-		if (line_find(m, line_key(y, x)) != SIZE_MAX)
-			return ERR_INTERNAL;
 	}
+	/* (y->x open too, a second triangle on this side, is found by the
+	 * append's probe) */
 	return line_append(m, line_key(y, x));
 }
 
@@ -1007,7 +1010,15 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	if (keyed && s.cell_tests) {
 		int a = ci > 0 ? ci - 1 : 0, b = ci < m->gx - 1 ? ci + 1 : ci;
 
-		scan_row_key(m, &s, a, b, cj);
+		/* no circle yet: the end cells trimmed by the side test alone
+		 * (linear along the row) */
+		{
+			double hr = s.hp_k + s.hp_b * cj;
+
+			a += hr + s.hp_a * a < 0.0;
+			b -= hr + s.hp_a * b < 0.0;
+		}
+		scan_run_key(m, &s, a, b, cj);
 		key_update(m, &s);
 		if (s.changed && s.has_circ)
 			circle_narrow(m, s.ccx, s.ccy, s.cr, &lim);
