@@ -647,33 +647,8 @@ static size_t components(rec_session *s, int *overflow)
 }
 
 /*
- * exp(x) to about 1e-9 relative (the centroid weights are summed in float
- * anyway), without the library call: 2^k 2^f with k the nearest integer to
- * x log2(e), |f| <= 1/2, and 2^f by its series to the 8th power. x is
- * clamped to +-700.
- */
-static inline double exp_fast(double x)
-{
-	const double shift = 6755399441055744.0; /* 1.5 2^52: rounds to an integer */
-	double t, kd, f, p;
-	int64_t k;
-	uint64_t bits;
-
-	x = x < -700 ? -700 : x > 700 ? 700 : x;
-	t = x * 1.4426950408889634;
-	kd = (t + shift) - shift;
-	f = (t - kd) * 0.6931471805599453; /* the rest, as a power of e */
-	p = 1 + f * (1 + f * (1.0 / 2 + f * (1.0 / 6 + f * (1.0 / 24 +
-	    f * (1.0 / 120 + f * (1.0 / 720 + f * (1.0 / 5040 + f / 40320)))))));
-	k = (int64_t)kd;
-	bits = (uint64_t)(k + 1023) << 52;
-	memcpy(&t, &bits, sizeof(t));
-	return p * t;
-}
-
-/*
  * w[k] = exp(-(t0 + k)^2 * inv) for k < n by the recurrence of a sampled
- * Gaussian (two exp_fast() per row instead of n; c = exp(-2 inv) is the
+ * Gaussian (two exp() per row instead of n; c = exp(-2 inv) is the
  * caller's), restarted at the peak so that no factor underflows on the
  * way.
  */
@@ -686,8 +661,8 @@ static void gauss_row(double t0, double inv, double c, int n, double *w)
 	if (kc > n - 1)
 		kc = n - 1;
 	{
-		double t = t0 + kc, g = exp_fast(-t * t * inv);
-		double r = exp_fast(-(2 * t + 1) * inv), q;
+		double t = t0 + kc, g = exp(-t * t * inv);
+		double r = exp(-(2 * t + 1) * inv), q;
 
 		/* upwards from kc: g(k+1) = g(k) r(k), r(k+1) = r(k) c */
 		w[kc] = g;
@@ -986,7 +961,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
-		const double inv = 1.0 / (2 * sw * sw), ce = exp_fast(-2 * inv);
+		const double inv = 1.0 / (2 * sw * sw), ce = exp(-2 * inv);
 		double M, du, dv;
 		const int WS = WIN_STRIDE(W), nv = WS / 4;
 		rec_v4f C0[WIN_STRIDE(REC_WIN_MAX) / 4], C1[WIN_STRIDE(REC_WIN_MAX) / 4];
@@ -1508,8 +1483,14 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		cuv = c->sxy / c->sum - u * v;
 		tr = vu + vv;
 		det = vu * vv - cuv * cuv;
-		l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
-		l2 = tr / 2 - sqrt(fmax(tr * tr / 4 - det, 0));
+		{
+			/* the axes of the second moments (no libm call for the max) */
+			double q = tr * tr / 4 - det;
+
+			q = q > 0 ? sqrt(q) : 0;
+			l1 = tr / 2 + q;
+			l2 = tr / 2 - q;
+		}
 		elong = l2 > 1e-6 ? sqrt(l1 / l2) : 1e9;
 		if (elong > 1.6 || c->area > 2.2 * med_area)
 			n_split = split_peaks(s, d, a, c, pu, pv, pk);

@@ -490,7 +490,8 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
 		if (predict(s, (size_t)rr * s->cols + cc, z, uv))
 			continue;
 		rad = s->o.search_px > 0 ? s->o.search_px :
-					   0.45 * hypot(uv[0] - uv0[0], uv[1] - uv0[1]);
+					   0.45 * sqrt((uv[0] - uv0[0]) * (uv[0] - uv0[0]) +
+							       (uv[1] - uv0[1]) * (uv[1] - uv0[1]));
 		if (rad < 2)
 			rad = 2;
 		n += fits_at(s, uv[0], uv[1], rad, rr * s->cols + cc, z, j, NULL) > 0;
@@ -579,7 +580,8 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	}
 	if (predict(s, ln, zp, uv))
 		return -1;
-	step = hypot(uv[0] - s->dots[i].u, uv[1] - s->dots[i].v);
+	step = sqrt((uv[0] - s->dots[i].u) * (uv[0] - s->dots[i].u) +
+		    (uv[1] - s->dots[i].v) * (uv[1] - s->dots[i].v));
 	rad = s->o.search_px > 0 ? s->o.search_px : 0.45 * step;
 	if (rad < 2)
 		rad = 2;
