@@ -104,6 +104,7 @@ struct surf_mclain {
 	double cw, ch; /* cell width and height (0 with ix, iy 0) */
 	double gxm, gym; /* gx - 1, gy - 1 */
 	double cw2, ch2; /* cw^2, ch^2 */
+	int cell_tests;  /* ix, iy > 0: a 2-D grid, cells can be skipped */
 	/* Cells are stored by tiles of 8 x 8 (tile rows of tiles, row-major
 	 * inside a tile): neighbours in the plane stay near in memory, which
 	 * keeps a growing front within few pages. tshift 0: plain rows. */
@@ -369,6 +370,7 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->gym = m->gy - 1;
 	m->cw = m->ix > 0.0 ? 1.0 / m->ix : 0.0;
 	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
+	m->cell_tests = m->ix > 0.0 && m->iy > 0.0;
 	m->cw2 = m->cw * m->cw;
 	m->ch2 = m->ch * m->ch;
 	/* tiles only when both sides have 8 cells: the padding then stays
@@ -972,7 +974,7 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	/* the corner of cell (ci, cj) furthest to the left of u->v, on the
 	 * cell widened by 1 % (which covers all rounding of this test):
 	 * x = x0 + (ci + ox) cw, y = y0 + (cj + oy) ch */
-	s.cell_tests = m->ix > 0.0 && m->iy > 0.0;
+	s.cell_tests = m->cell_tests;
 	s.hp_k = s.hp_a = s.hp_b = 0.0;
 	if (s.cell_tests) {
 		/* 1.01 when dy < 0 (dx > 0), else -0.01, without a branch */

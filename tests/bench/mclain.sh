@@ -9,7 +9,8 @@
 # nodejs npm; npm install delaunator into a temporary directory), builds the
 # drivers in tests/bench/ with -O2, then for each input (uniform and
 # jittered lattice, n = 2k, 20k, 200k, 1M, plus the 2,000-point back):
-#   tri ms    best of REPS triangulations inside the process
+#   tri ms    best of REPS triangulations inside the process (25 at 2k,
+#             8 at 20k, 3 at 200k, 2 at 1M)
 #   proc ms   the whole process (start, read the input, one triangulation,
 #             exit), measured outside
 #   ns/pt     tri time per point
@@ -86,7 +87,10 @@ bench_one() { # kind n
 	n=$2
 	f="$work/$kind-$n.bin"
 	"$work/mclain" gen "$kind" "$n" "$f"
-	reps=5
+	# more runs where one is short: a burst of load from elsewhere then
+	# rarely covers all of them
+	reps=25
+	[ "$n" -ge 20000 ] && reps=8
 	[ "$n" -ge 200000 ] && reps=3
 	[ "$n" -ge 1000000 ] && reps=2
 	counts=""
