@@ -572,23 +572,36 @@ static ALWAYS_INLINE int circle_of(const double *pu, const double *pv,
  * the circle through u, v and the best point, widened by a margin that
  * covers the rounding of its computation).
  */
-static void circle_narrow(const surf_mclain *m, double cx, double cy, double r,
-			  box *b)
+static inline void circle_narrow(const surf_mclain *m, double cx, double cy,
+				 double r, box *b)
 {
 	box c;
 
+#if defined(__SSE2__)
+	/* cell_x and cell_y of both corners, x and y side by side */
+	const __m128d o = _mm_set_pd(m->y0, m->x0), k = _mm_set_pd(m->iy, m->ix);
+	const __m128d top = _mm_set_pd(m->gym, m->gxm), z = _mm_setzero_pd();
+	const __m128d cc = _mm_set_pd(cy, cx), rr = _mm_set1_pd(r);
+	/* max(t, 0) is 0 for NaN (MAXPD returns its second operand) */
+	__m128d lo = _mm_mul_pd(_mm_sub_pd(_mm_sub_pd(cc, rr), o), k);
+	__m128d hi = _mm_mul_pd(_mm_sub_pd(_mm_add_pd(cc, rr), o), k);
+	__m128i li = _mm_cvttpd_epi32(_mm_min_pd(_mm_max_pd(lo, z), top));
+	__m128i hi_ = _mm_cvttpd_epi32(_mm_min_pd(_mm_max_pd(hi, z), top));
+
+	c.i0 = _mm_cvtsi128_si32(li);
+	c.j0 = _mm_cvtsi128_si32(_mm_srli_si128(li, 4));
+	c.i1 = _mm_cvtsi128_si32(hi_);
+	c.j1 = _mm_cvtsi128_si32(_mm_srli_si128(hi_, 4));
+#else
 	c.i0 = cell_x(m, cx - r);
 	c.i1 = cell_x(m, cx + r);
 	c.j0 = cell_y(m, cy - r);
 	c.j1 = cell_y(m, cy + r);
-	if (c.i0 > b->i0)
-		b->i0 = c.i0;
-	if (c.i1 < b->i1)
-		b->i1 = c.i1;
-	if (c.j0 > b->j0)
-		b->j0 = c.j0;
-	if (c.j1 < b->j1)
-		b->j1 = c.j1;
+#endif
+	b->i0 = c.i0 > b->i0 ? c.i0 : b->i0;
+	b->i1 = c.i1 < b->i1 ? c.i1 : b->i1;
+	b->j0 = c.j0 > b->j0 ? c.j0 : b->j0;
+	b->j1 = c.j1 < b->j1 ? c.j1 : b->j1;
 }
 
 /* ---------------------------------------------------------------- search */
