@@ -349,7 +349,10 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->y1 = yh;
 	w = m->x1 - m->x0;
 	h = m->y1 - m->y0;
-	cells = fmax(1.0, (double)n / 4.0);
+	/* 3 points a cell: with the key search's row runs, fewer points
+	 * read than at 4 for a few more cell tests (n/4 suited the exact scan,
+	 * which pays a mispredicted loop exit per cell) */
+	cells = fmax(1.0, (double)n / 3.0);
 	if (w > 0.0 && h > 0.0 && isfinite(w / h) && isfinite(h / w)) {
 		double gx = ceil(sqrt(cells * w / h));
 
@@ -1914,7 +1917,7 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->ties = ws_alloc(n * sizeof(*m->ties));
 	m->cells_cap = 2 * n + 256;
 	m->cstart = ws_alloc(m->cells_cap * sizeof(*m->cstart));
-	/* gx, gy <= max(1, n / 4) cells */
+	/* gx, gy <= max(1, n / 3) cells */
 	m->colidx = ws_alloc(n * sizeof(*m->colidx));
 	m->rowidx = ws_alloc(n * sizeof(*m->rowidx));
 	m->queue = ws_alloc(m->q_cap * sizeof(*m->queue));
