@@ -383,14 +383,20 @@ static void ylerp(const rec_session *s, int y, int *ta, int *tb, float *f)
 	}
 }
 
+/* The background at column x between tile rows ta and tb (ylerp's weights). */
+static inline float bg_lerp(const rec_session *s, int ta, int tb, float f, int x)
+{
+	return (1 - f) * s->bg_rows[(size_t)ta * s->w + x] +
+	       f * s->bg_rows[(size_t)tb * s->w + x];
+}
+
 static float bg_at(const rec_session *s, int x, int y)
 {
 	int ta, tb;
 	float f;
 
 	ylerp(s, y, &ta, &tb, &f);
-	return (1 - f) * s->bg_rows[(size_t)ta * s->w + x] +
-	       f * s->bg_rows[(size_t)tb * s->w + x];
+	return bg_lerp(s, ta, tb, f, x);
 }
 
 static float sig_at(const rec_session *s, int x, int y)
@@ -567,14 +573,10 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 					word = 0;
 					wi = wj - 1;
 				}
-				{
-					/* bg_at at the run's middle */
-					const int xm = (x0 + x1 - 1) / 2;
-					const float bg = (1 - fb) * s->bg_rows[(size_t)ba * w + xm] +
-							 fb * s->bg_rows[(size_t)bb * w + xm];
-
-					ret = run_add(s, d, a, y, x0, x1 - 1, bg, &p, prev1);
-				}
+				/* the background at the run's middle (bg_at) */
+				ret = run_add(s, d, a, y, x0, x1 - 1,
+					      bg_lerp(s, ba, bb, fb, (x0 + x1 - 1) / 2),
+					      &p, prev1);
 				if (ret) {
 					snprintf(err, err_len,
 						 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
@@ -883,12 +885,13 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 
 /*
  * The columns of a window (rows of 4 nv floats) weighted by wy, wy dy and
- * wy dy^2 (dy = y + y0), into C0, C1, C2: the moment loop of refine, inlined
- * for each known nv so that the accumulators stay in registers.
+ * wy dy^2 (dy = y + y0), into c0, c1, c2 (4 nv floats each): the moment
+ * loop of refine, inlined for each known nv so that the accumulators stay
+ * in registers.
  */
 static inline __attribute__((always_inline)) void
 moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
-	    rec_v4f *C0, rec_v4f *C1, rec_v4f *C2)
+	    float *c0, float *c1, float *c2)
 {
 	rec_v4f A0[WIN_STRIDE(REC_WIN_MAX) / 4], A1[WIN_STRIDE(REC_WIN_MAX) / 4];
 	rec_v4f A2[WIN_STRIDE(REC_WIN_MAX) / 4];
@@ -920,9 +923,9 @@ moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
 		}
 	}
 	for (k = 0; k < nv; k++) {
-		C0[k] = A0[k];
-		C1[k] = A1[k];
-		C2[k] = A2[k];
+		memcpy(c0 + 4 * k, &A0[k], sizeof(A0[k]));
+		memcpy(c1 + 4 * k, &A1[k], sizeof(A1[k]));
+		memcpy(c2 + 4 * k, &A2[k], sizeof(A2[k]));
 	}
 }
 
@@ -964,8 +967,6 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		const double inv = 1.0 / (2 * sw * sw), ce = exp(-2 * inv);
 		double M, du, dv;
 		const int WS = WIN_STRIDE(W), nv = WS / 4;
-		rec_v4f C0[WIN_STRIDE(REC_WIN_MAX) / 4], C1[WIN_STRIDE(REC_WIN_MAX) / 4];
-		rec_v4f C2[WIN_STRIDE(REC_WIN_MAX) / 4];
 		float c0[WIN_STRIDE(REC_WIN_MAX)], c1[WIN_STRIDE(REC_WIN_MAX)];
 		float c2[WIN_STRIDE(REC_WIN_MAX)];
 		int x;
@@ -974,19 +975,16 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		gauss_row(cy - R - v, inv, ce, W, wy);
 		/*
 		 * The weighted moments, separably: the window's columns
-		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time), then
-		 * those columns weighted by wx, wx dx, wx dx^2.
+		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time; the
+		 * usual widths with their trip count known), then those
+		 * columns weighted by wx, wx dx, wx dx^2.
 		 */
-		/* the usual windows with the trip count known, on registers */
 		if (nv == 3)
-			moment_cols(s->win, W, 3, wy, cy - R - v, C0, C1, C2);
+			moment_cols(s->win, W, 3, wy, cy - R - v, c0, c1, c2);
 		else if (nv == 4)
-			moment_cols(s->win, W, 4, wy, cy - R - v, C0, C1, C2);
+			moment_cols(s->win, W, 4, wy, cy - R - v, c0, c1, c2);
 		else
-			moment_cols(s->win, W, nv, wy, cy - R - v, C0, C1, C2);
-		memcpy(c0, C0, (size_t)WS * sizeof(float));
-		memcpy(c1, C1, (size_t)WS * sizeof(float));
-		memcpy(c2, C2, (size_t)WS * sizeof(float));
+			moment_cols(s->win, W, nv, wy, cy - R - v, c0, c1, c2);
 		S0 = 0;
 		for (x = 0; x < W; x++) {
 			double dx = cx - R + x - u, t = wx[x] * c0[x];
