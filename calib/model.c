@@ -261,27 +261,27 @@ static int undistort_newton(const double dist[5], double xd, double yd,
 	int it;
 
 	for (it = 0; it < 12; it++) {
-		double r2 = x * x + y * y;
+		/* the residual by the model itself, the Jacobian analytically */
+		double r2 = x * x + y * y, f[2], ex, ey, j00, j01, j11, det;
 		double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
 		double D = k1 + r2 * (2 * k2 + 3 * k3 * r2); /* d radial / d r2 */
-		double fx = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-		double fy = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-		double ex = fx - xd, ey = fy - yd;
-		double j00 = radial + 2 * D * x * x + 2 * p1 * y + 6 * p2 * x;
-		double j01 = 2 * D * x * y + 2 * p1 * x + 2 * p2 * y;
-		double j10 = j01;
-		double j11 = radial + 2 * D * y * y + 6 * p1 * y + 2 * p2 * x;
-		double det = j00 * j11 - j01 * j10;
 
+		distort_norm(dist, x, y, f);
+		ex = f[0] - xd;
+		ey = f[1] - yd;
 		if (fabs(ex) <= 1e-15 && fabs(ey) <= 1e-15) {
 			out[0] = x;
 			out[1] = y;
 			return 0;
 		}
+		j00 = radial + 2 * D * x * x + 2 * p1 * y + 6 * p2 * x;
+		j01 = 2 * D * x * y + 2 * p1 * x + 2 * p2 * y; /* = d fy / dx */
+		j11 = radial + 2 * D * y * y + 6 * p1 * y + 2 * p2 * x;
+		det = j00 * j11 - j01 * j01;
 		if (!(fabs(det) > 1e-12) || radial <= 0)
 			return -1;
 		x -= (j11 * ex - j01 * ey) / det;
-		y -= (-j10 * ex + j00 * ey) / det;
+		y -= (-j01 * ex + j00 * ey) / det;
 	}
 	return -1;
 }
