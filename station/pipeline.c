@@ -524,22 +524,21 @@ int st_pipeline_capture(st_pipeline *p, st_store *store,
 	d.rr = &rr;
 	{
 		struct png_job ja = { .img = &p->seq.ambient };
+		struct png_job jd = { .img = &p->seq.dots };
 		pthread_t th;
 		const int threaded = pthread_create(&th, NULL, png_job_run, &ja) == 0;
 
 		if (!threaded)
 			png_job_run(&ja);
-		rc = cvw_image_encode_png_level(&p->seq.dots, CVW_PNG_LEVEL_FAST,
-						&d.png_dots, &d.len_dots, m,
-						sizeof(m));
+		png_job_run(&jd);
 		if (threaded)
 			pthread_join(th, NULL);
 		d.png_ambient = ja.buf;
 		d.len_ambient = ja.len;
-		if (rc == 0 && ja.rc < 0) {
-			rc = ja.rc;
-			snprintf(m, sizeof(m), "%s", ja.msg);
-		}
+		d.png_dots = jd.buf;
+		d.len_dots = jd.len;
+		rc = jd.rc < 0 ? jd.rc : ja.rc;
+		snprintf(m, sizeof(m), "%s", jd.rc < 0 ? jd.msg : ja.msg);
 	}
 	if (rc < 0) {
 		snprintf(err, err_len, "PNG: %s", m);
