@@ -802,6 +802,14 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
  * and the checkerboard's parity, so they are kept for the next dot (the
  * dots of a frame share one weight width, hence one ring).
  */
+/* Offset (dx, dy) in the ring of rule (lo, hi, par) of ring_samples. */
+static inline int ring_has(int dx, int dy, int lo, int hi, int par)
+{
+	int r2 = dx * dx + dy * dy;
+
+	return ((dx + dy) & 1) == par && r2 >= lo && r2 <= hi;
+}
+
 static size_t ring_samples(rec_session *s, const cvw_image *d,
 			   const cvw_image *a, int cx, int cy, double rin,
 			   double rout)
@@ -823,9 +831,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 		rg->rr = -1;
 		for (dy = -Rr; dy <= Rr && Rr <= REC_RING_R; dy++)
 			for (dx = -Rr; dx <= Rr; dx++) {
-				int r2 = dx * dx + dy * dy;
-
-				if (((dx + dy) & 1) != par || r2 < lo || r2 > hi)
+				if (!ring_has(dx, dy, lo, hi, par))
 					continue;
 				if (rg->n == REC_RING_MAX) {
 					dy = Rr + 1; /* too many: not kept */
@@ -848,9 +854,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 
 		for (y = cy - Rr; y <= cy + Rr; y++)
 			for (x = cx - Rr; x <= cx + Rr; x++) {
-				int r2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
-
-				if (((x - cx + y - cy) & 1) != par || r2 < lo || r2 > hi ||
+				if (!ring_has(x - cx, y - cy, lo, hi, par) ||
 				    x < 0 || y < 0 || x >= s->w || y >= s->h ||
 				    n >= s->ring_cap)
 					continue;
