@@ -755,16 +755,16 @@ static ALWAYS_INLINE void scan_range_key(surf_mclain *m, search *s,
 {
 	const __m128d absm =
 		_mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
-	const __m128d inf = _mm_set1_pd(INFINITY);
 	const __m128d c40 = _mm_set1_pd(0x1p-40), c800 = _mm_set1_pd(0x1p-800);
 	const __m128d c49 = _mm_set1_pd(0x1p-49), one = _mm_set1_pd(1.0);
 	__m128d vt = s->kt, vb = s->kb, vl1 = s->kl1, vl2 = s->kl2;
-	__m128d vn = s->kn, vq, ve;
+	__m128d vn = s->kn, vq;
 
-	/* an odd range's last pair reads the next point too (another cell's,
-	 * or the pad after the last): its lane is masked off (q >= end) */
+	/* an odd range's last pair reads the next point too: another cell's
+	 * (a real point: taking it in changes nothing, the search only needs
+	 * every point of its cells among those it reads) or the NaN pad after
+	 * the last */
 	vq = _mm_add_pd(_mm_set1_pd((double)q0), s->k01);
-	ve = _mm_set1_pd((double)end);
 	for (uint32_t q = q0; q < end; q += 2) {
 		__m128d A = _mm_loadu_pd(m->xy + 2 * (size_t)q);
 		__m128d B = _mm_loadu_pd(m->xy + 2 * (size_t)q + 2);
@@ -780,10 +780,10 @@ static ALWAYS_INLINE void scan_range_key(surf_mclain *m, search *s,
 		__m128d pd = _mm_add_pd(_mm_and_pd(dl, absm),
 					_mm_and_pd(dr, absm));
 		__m128d thr = _mm_add_pd(_mm_mul_pd(pd, c40), c800);
-		__m128d in = _mm_cmplt_pd(vq, ve);
-		__m128d left = _mm_and_pd(_mm_cmpgt_pd(den, thr), in);
-		__m128d near = _mm_and_pd(
-			_mm_cmple_pd(_mm_and_pd(den, absm), thr), in);
+		/* all ones (a NaN) where not surely left; NaN den (u, v, the
+		 * pad) gives a NaN key anyway */
+		__m128d notleft = _mm_cmple_pd(den, thr);
+		__m128d near = _mm_cmple_pd(_mm_and_pd(den, absm), thr);
 		__m128d rden = _mm_div_pd(one, den);
 		__m128d t = _mm_mul_pd(num, rden);
 		__m128d at = _mm_and_pd(t, absm);
@@ -792,10 +792,9 @@ static ALWAYS_INLINE void scan_range_key(surf_mclain *m, search *s,
 					      rden),
 				   at),
 			c49);
-		__m128d tl = _mm_or_pd(_mm_and_pd(left, t),
-				       _mm_andnot_pd(left, inf));
-		/* inf or NaN where not left: the operand order of min and
-		 * max below lets NaN change nothing */
+		/* NaN where not left: the operand order of min and max below
+		 * lets NaN change nothing */
+		__m128d tl = _mm_or_pd(t, notleft);
 		__m128d lo = _mm_sub_pd(tl, err);
 		__m128d better = _mm_cmplt_pd(tl, vt);
 
