@@ -296,13 +296,17 @@ void rec_xlerp(rec_session *s)
 	}
 }
 
-/* Background and noise of every tile, then the interpolated rows. */
-static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
+/*
+ * Background and noise of the tiles in rows [ty0, ty1) of tiles, then
+ * their rows interpolated along x (samp: scratch of a tile's samples).
+ */
+static void background(rec_session *s, const cvw_image *d, const cvw_image *a,
+		       int ty0, int ty1, float *samp)
 {
 	const int T = s->tile, step = T >= 64 ? T / 12 : 2;
 	int tx, ty, x, y;
 
-	for (ty = 0; ty < s->nty; ty++) {
+	for (ty = ty0; ty < ty1; ty++) {
 		for (tx = 0; tx < s->ntx; tx++) {
 			int x0 = tx * T, y0 = ty * T;
 			int x1 = x0 + T < s->w ? x0 + T : s->w;
@@ -331,13 +335,13 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 			} else {
 				for (y = y0 + step / 2; y < y1; y += step)
 					for (x = x0 + step / 2; x < x1; x += step)
-						s->samp[n++] = px_diff(d, a, x, y);
+						samp[n++] = px_diff(d, a, x, y);
 				if (!n)
-					s->samp[n++] = px_diff(d, a, x0, y0);
-				med = rec_select(s->samp, n, n / 2);
+					samp[n++] = px_diff(d, a, x0, y0);
+				med = rec_select(samp, n, n / 2);
 				for (i = 0; i < n; i++)
-					s->samp[i] = fabsf(s->samp[i] - med);
-				mad = rec_select(s->samp, n, n / 2);
+					samp[i] = fabsf(samp[i] - med);
+				mad = rec_select(samp, n, n / 2);
 			}
 			mad *= 1.4826f;
 			if (mad < s->o.min_noise)
@@ -347,7 +351,7 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 		}
 	}
 	/* Along x: linear between tile centres, constant beyond (rec_xlerp) */
-	for (ty = 0; ty < s->nty; ty++) {
+	for (ty = ty0; ty < ty1; ty++) {
 		for (x = 0; x < s->w; x++) {
 			const int ta = s->xl_ta[x], tb = s->xl_tb[x];
 			const double f = s->xl_f[x];
@@ -362,6 +366,15 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a)
 				bg + (float)s->o.thresh_sigma * sg;
 		}
 	}
+}
+
+/* Job k of the background pass: its share of the rows of tiles. */
+static void background_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+
+	background(s, s->fd, s->fa, (int)(k * (unsigned)s->nty / s->n_work),
+		   (int)((k + 1) * (unsigned)s->nty / s->n_work), s->work[k].samp);
 }
 
 /* Interpolation weights along y for row y: rows ta, tb, fraction f. */
@@ -426,20 +439,22 @@ static void uf_union(struct rec_run *r, int32_t a, int32_t b)
 }
 
 /*
- * A run [x0, x1] of row y: a new union-find node, joined with the runs of
- * the previous row it touches (8-connected). *p is the first run of the
- * previous row that can touch this one or a later one.
+ * A run [x0, x1] of row y in band w: a new union-find node, joined with
+ * the runs of the previous row it touches (8-connected). *p is the first
+ * run of the previous row that can touch this one or a later one; prev1
+ * is the end of that row's runs.
  */
-static int run_add(rec_session *s, const cvw_image *d, const cvw_image *a,
-		   int y, int x0, int x1, float bg, size_t *p, size_t prev1)
+static int run_add(rec_session *s, struct rec_work *w, const cvw_image *d,
+		   const cvw_image *a, int y, int x0, int x1, float bg, size_t *p,
+		   size_t prev1)
 {
 	struct rec_run *r;
 	int32_t me;
 	size_t q;
 
-	if (s->n_runs >= s->run_cap)
+	if (w->n_runs >= s->run_cap)
 		return -1;
-	me = (int32_t)s->n_runs++;
+	me = (int32_t)(w->run0 + w->n_runs++);
 	r = &s->runs[me];
 	r->y = y;
 	r->x0 = x0;
@@ -477,27 +492,33 @@ static int run_add(rec_session *s, const cvw_image *d, const cvw_image *a,
 	return 0;
 }
 
-/* Threshold pass: runs and their union-find. */
-static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
-		   char *err, size_t err_len)
+/*
+ * Threshold pass over the rows [wk->y0, wk->y1) of band wk: its runs and
+ * their union-find (runs[wk->run0, ...)). wk->full: out of room.
+ */
+static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
+		    const cvw_image *a)
 {
 	const int w = s->w, nw = (w + 63) / 64;
-	size_t prev0 = 0, prev1 = 0; /* runs of the previous row */
+	size_t prev0 = wk->run0, prev1 = wk->run0; /* runs of the previous row */
 	int y, x, ta, tb;
 	float f;
 
-	s->n_runs = 0;
-	for (y = 0; y < s->h; y++) {
+	wk->n_runs = 0;
+	wk->full = 0;
+	for (y = wk->y0; y < wk->y1; y++) {
 		const float *A, *B;
-		size_t cur0 = s->n_runs, p = prev0;
+		size_t cur0 = wk->run0 + wk->n_runs, p = prev0;
 		int wi, ba, bb, ret;
 		float fb;
 
 		ylerp(s, y, &ba, &bb, &fb); /* the background's weights at this row */
 
-		if (y % 8 == 0) {
+		if (y % 8 == 0 || y == wk->y0) {
 			/* the threshold interpolated at this band of 8 rows */
-			ylerp(s, y < s->h - 4 ? y + 4 : y, &ta, &tb, &f);
+			const int yb = y & ~7;
+
+			ylerp(s, yb < s->h - 4 ? yb + 4 : yb, &ta, &tb, &f);
 			A = s->thr_rows + (size_t)ta * w;
 			B = s->thr_rows + (size_t)tb * w;
 			x = 0;
@@ -526,7 +547,7 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 						q[j] = _mm_add_epi32(ti, _mm_castps_si128(
 									 _mm_cmplt_ps(t, _mm_cvtepi32_ps(ti))));
 					}
-					_mm_storeu_si128((__m128i *)(s->thr_i16 + x),
+					_mm_storeu_si128((__m128i *)(wk->thr_i16 + x),
 							 _mm_packs_epi32(q[0], q[1]));
 				}
 			}
@@ -538,14 +559,14 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 				t = t > 1e9f ? 1e9f : t < -1e9f ? -1e9f : t;
 				ti = (int32_t)t;
 				ti -= t < (float)ti; /* floor */
-				s->thr_int[x] = ti;
-				s->thr_i16[x] = (int16_t)(ti > 32767 ? 32767 :
+				wk->thr_int[x] = ti;
+				wk->thr_i16[x] = (int16_t)(ti > 32767 ? 32767 :
 							  ti < -32768 ? -32768 : ti);
 			}
 		}
-		row_mask(d, a, y, w, s->thr_i16, s->thr_int, s->mask);
+		row_mask(d, a, y, w, wk->thr_i16, wk->thr_int, wk->mask);
 		for (wi = 0; wi < nw; wi++) {
-			uint64_t word = s->mask[wi];
+			uint64_t word = wk->mask[wi];
 
 			while (word) {
 				int b0 = __builtin_ctzll(word), x0 = wi * 64 + b0, x1;
@@ -560,13 +581,13 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 					/* the run goes on into the next words */
 					int wj = wi + 1;
 
-					while (wj < nw && s->mask[wj] == ~(uint64_t)0)
+					while (wj < nw && wk->mask[wj] == ~(uint64_t)0)
 						wj++;
 					if (wj < nw) {
-						int b1 = __builtin_ctzll(~s->mask[wj]);
+						int b1 = __builtin_ctzll(~wk->mask[wj]);
 
 						x1 = wj * 64 + b1;
-						s->mask[wj] &= ~(uint64_t)0 << b1;
+						wk->mask[wj] &= ~(uint64_t)0 << b1;
 					} else {
 						x1 = w;
 					}
@@ -574,30 +595,95 @@ static int segment(rec_session *s, const cvw_image *d, const cvw_image *a,
 					wi = wj - 1;
 				}
 				/* the background at the run's middle (bg_at) */
-				ret = run_add(s, d, a, y, x0, x1 - 1,
+				ret = run_add(s, wk, d, a, y, x0, x1 - 1,
 					      bg_lerp(s, ba, bb, fb, (x0 + x1 - 1) / 2),
 					      &p, prev1);
 				if (ret) {
-					snprintf(err, err_len,
-						 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
-						 s->run_cap);
-					return REC_E_CAPACITY;
+					wk->full = 1;
+					return;
 				}
 			}
 		}
 		prev0 = cur0;
-		prev1 = s->n_runs;
+		prev1 = wk->run0 + wk->n_runs;
+	}
+}
+
+/*
+ * Job k of the threshold pass: band k of rows (each band's runs have a
+ * region of run_cap of their own, in band order, so run indices stay in
+ * row order across bands).
+ */
+static void segment_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	struct rec_work *wk = &s->work[k];
+
+	wk->y0 = (int)(k * (unsigned)s->h / s->n_work);
+	wk->y1 = (int)((k + 1) * (unsigned)s->h / s->n_work);
+	wk->run0 = k * s->run_cap;
+	segment(s, wk, s->fd, s->fa);
+}
+
+/*
+ * The threshold pass in bands, then the unions across the bands' seams
+ * (the runs of a band's first row with those of the last row above it).
+ * The union-find keeps the lowest run index as each root, so components
+ * and their order do not depend on the bands.
+ */
+static int segment_bands(rec_session *s, char *err, size_t err_len)
+{
+	unsigned k;
+
+	rec_parallel(s, segment_job, s->n_work);
+	s->n_runs = 0;
+	for (k = 0; k < s->n_work; k++) {
+		s->n_runs += s->work[k].n_runs;
+		if (s->work[k].full || s->n_runs > s->run_cap) {
+			snprintf(err, err_len,
+				 "more than %zu above-threshold runs: not a dot frame, or the background is not flat",
+				 s->run_cap);
+			return REC_E_CAPACITY;
+		}
+	}
+	for (k = 1; k < s->n_work; k++) {
+		const struct rec_work *up = &s->work[k - 1], *wk = &s->work[k];
+		size_t end = up->run0 + up->n_runs, p = end, i;
+
+		/* the last row of the band above: its runs end its region */
+		while (p > up->run0 && s->runs[p - 1].y == wk->y0 - 1)
+			p--;
+		for (i = wk->run0; i < wk->run0 + wk->n_runs &&
+				   s->runs[i].y == wk->y0; i++) {
+			const struct rec_run *r = &s->runs[i];
+			size_t q;
+
+			while (p < end && s->runs[p].x1 < r->x0 - 1)
+				p++;
+			for (q = p; q < end && s->runs[q].x0 <= r->x1 + 1; q++)
+				uf_union(s->runs, (int32_t)q, (int32_t)i);
+		}
 	}
 	return 0;
 }
+
+/*
+ * The runs of every band in order: i over [run0, run0 + n_runs) of band
+ * b, for b < n_work.
+ */
+#define FOR_EACH_RUN(s, b, i)                                                  \
+	for ((b) = 0; (b) < (s)->n_work; (b)++)                                 \
+		for ((i) = (s)->work[b].run0;                                    \
+		     (i) < (s)->work[b].run0 + (s)->work[b].n_runs; (i)++)
 
 /* Components: resolve roots, accumulate statistics. */
 static size_t components(rec_session *s, int *overflow)
 {
 	size_t i, n = 0;
+	unsigned b;
 
 	*overflow = 0;
-	for (i = 0; i < s->n_runs; i++) {
+	FOR_EACH_RUN(s, b, i) {
 		struct rec_run *r = &s->runs[i];
 
 		if (r->parent == (int32_t)i) {
@@ -622,7 +708,7 @@ static size_t components(rec_session *s, int *overflow)
 			r->parent = root;
 		}
 	}
-	for (i = 0; i < s->n_runs; i++) {
+	FOR_EACH_RUN(s, b, i) {
 		const struct rec_run *r = &s->runs[i];
 		struct rec_comp *c = &s->comps[-r->parent - 1];
 
@@ -695,14 +781,14 @@ static void gauss_row(double t0, double inv, double c, int n, double *w)
 #define WIN_STRIDE(W) ((W) <= 12 ? 12 : (W) <= 16 ? 16 : ((W) + 3) & ~3)
 
 /*
- * Background-subtracted window of radius R around (cx, cy) into s->win
+ * Background-subtracted window of radius R around (cx, cy) into win
  * (rows of WIN_STRIDE(2R + 1) floats, zero beyond the window and the
  * image), minus the Gaussian models of blended neighbours (sub: n_sub
  * quadruples u, v, amplitude, sigma).
  */
-static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
-			int cx, int cy, int R, double b, const double *sub,
-			size_t n_sub)
+static void window_load(const rec_session *s, float *win, const cvw_image *d,
+			const cvw_image *a, int cx, int cy, int R, double b,
+			const double *sub, size_t n_sub)
 {
 	const int W = 2 * R + 1, WS = WIN_STRIDE(W);
 	int x, y;
@@ -710,7 +796,7 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 	for (y = 0; y < W; y++) {
 		int yy = cy - R + y;
-		float *row = s->win + (size_t)y * WS;
+		float *row = win + (size_t)y * WS;
 
 		if (yy < 0 || yy >= s->h) {
 			for (x = 0; x < WS; x++)
@@ -782,7 +868,7 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 		for (y = 0; y < W; y++) {
 			double dy = cy - R + y - q[1];
-			float *row = s->win + (size_t)y * WS;
+			float *row = win + (size_t)y * WS;
 
 			if (dy * dy * inv > 12)
 				continue;
@@ -797,7 +883,7 @@ static void window_load(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 /*
  * The ring of pixels around (cx, cy) from rin to rout px, every other
- * pixel (a checkerboard), into s->ring; returns how many. The offsets
+ * pixel (a checkerboard), into w->ring; returns how many. The offsets
  * depend on rin and rout only through the integer bounds of dx^2 + dy^2
  * and the checkerboard's parity, so they are kept for the next dot (the
  * dots of a frame share one weight width, hence one ring).
@@ -810,9 +896,9 @@ static inline int ring_has(int dx, int dy, int lo, int hi, int par)
 	return ((dx + dy) & 1) == par && r2 >= lo && r2 <= hi;
 }
 
-static size_t ring_samples(rec_session *s, const cvw_image *d,
-			   const cvw_image *a, int cx, int cy, double rin,
-			   double rout)
+static size_t ring_samples(const rec_session *s, struct rec_work *w,
+			   const cvw_image *d, const cvw_image *a, int cx, int cy,
+			   double rin, double rout)
 {
 	const int Rr = rec_iceil(rout);
 	const int lo = rec_iceil(rin * rin), hi = rec_ifloor(rout * rout);
@@ -820,7 +906,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 	const int par = (Rr + cx + cy) & 1;
 	const int inside = cx - Rr >= 0 && cy - Rr >= 0 && cx + Rr < s->w &&
 			   cy + Rr < s->h;
-	struct rec_ring *rg = &s->ring_set[(unsigned)((lo * 4 + (hi - lo) % 4) * 2 + par) %
+	struct rec_ring *rg = &w->ring_set[(unsigned)((lo * 4 + (hi - lo) % 4) * 2 + par) %
 					    REC_RING_CACHE];
 	size_t n = 0, k;
 
@@ -858,7 +944,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 				    x < 0 || y < 0 || x >= s->w || y >= s->h ||
 				    n >= s->ring_cap)
 					continue;
-				s->ring[n++] = px_diff(d, a, x, y);
+				w->ring[n++] = px_diff(d, a, x, y);
 			}
 		return n;
 	}
@@ -873,7 +959,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 
 			if (pa)
 				v -= pa[(ptrdiff_t)rg->dy[k] * (ptrdiff_t)a->stride + rg->dx[k]];
-			s->ring[n++] = (float)v;
+			w->ring[n++] = (float)v;
 		}
 		return n;
 	}
@@ -882,7 +968,7 @@ static size_t ring_samples(rec_session *s, const cvw_image *d,
 
 		if (x < 0 || y < 0 || x >= s->w || y >= s->h)
 			continue;
-		s->ring[n++] = px_diff(d, a, x, y);
+		w->ring[n++] = px_diff(d, a, x, y);
 	}
 	return n;
 }
@@ -939,8 +1025,8 @@ moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
  * the weight's width stays fixed_sw. Returns 0 and fills the dot, or -1 if
  * it does not converge to a positive blob.
  */
-static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
-		  double u0, double v0, double sig0, double fixed_sw,
+static int refine(const rec_session *s, struct rec_work *w,
+		  const cvw_image *d, const cvw_image *a, double u0, double v0, double sig0, double fixed_sw,
 		  float *bg_io, const double *sub, size_t n_sub, double *amp,
 		  rec_dot *dot)
 {
@@ -955,16 +1041,16 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		b = *bg_io;
 	} else {
 		double rin = 3.5 * (fixed_sw > 0 ? fmax(fixed_sw, sig0) : sig0) + 1.0;
-		size_t n = ring_samples(s, d, a, cx, cy, rin, rin + 1.0);
+		size_t n = ring_samples(s, w, d, a, cx, cy, rin, rin + 1.0);
 
-		b = n ? rec_select(s->ring, n, n / 2) : bg_at(s, cx, cy);
+		b = n ? rec_select(w->ring, n, n / 2) : bg_at(s, cx, cy);
 		*bg_io = (float)b;
 	}
 	R = rec_iceil(3.0 * (fixed_sw > 0 ? sw : fmax(sw, sig0))) + 1;
 	if (R > REC_WIN_R)
 		R = REC_WIN_R;
 	W = 2 * R + 1;
-	window_load(s, d, a, cx, cy, R, b, sub, n_sub);
+	window_load(s, w->win, d, a, cx, cy, R, b, sub, n_sub);
 
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
@@ -984,11 +1070,11 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		 * columns weighted by wx, wx dx, wx dx^2.
 		 */
 		if (nv == 3)
-			moment_cols(s->win, W, 3, wy, cy - R - v, c0, c1, c2);
+			moment_cols(w->win, W, 3, wy, cy - R - v, c0, c1, c2);
 		else if (nv == 4)
-			moment_cols(s->win, W, 4, wy, cy - R - v, c0, c1, c2);
+			moment_cols(w->win, W, 4, wy, cy - R - v, c0, c1, c2);
 		else
-			moment_cols(s->win, W, nv, wy, cy - R - v, c0, c1, c2);
+			moment_cols(w->win, W, nv, wy, cy - R - v, c0, c1, c2);
 		S0 = 0;
 		for (x = 0; x < W; x++) {
 			double dx = cx - R + x - u, t = wx[x] * c0[x];
@@ -1030,7 +1116,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 		if (fabs(u - cx) > 1.5 || fabs(v - cy) > 1.5) {
 			cx = rec_iround(u);
 			cy = rec_iround(v);
-			window_load(s, d, a, cx, cy, R, b, sub, n_sub);
+			window_load(s, w->win, d, a, cx, cy, R, b, sub, n_sub);
 		}
 		if (fixed_sw > 0 ? fabs(du) < 1e-3 && fabs(dv) < 1e-3 :
 				   fabs(du) < 0.01 && fabs(dv) < 0.01 &&
@@ -1043,7 +1129,7 @@ static int refine(rec_session *s, const cvw_image *d, const cvw_image *a,
 				if (R > REC_WIN_R)
 					R = REC_WIN_R;
 				W = 2 * R + 1;
-				window_load(s, d, a, cx, cy, R, b, sub, n_sub);
+				window_load(s, w->win, d, a, cx, cy, R, b, sub, n_sub);
 			}
 		}
 	}
@@ -1199,7 +1285,8 @@ static void refine_groups(rec_session *s, const cvw_image *d, const cvw_image *a
 					sub[4 * m + 3] = sw;
 					m++;
 				}
-				if (refine(s, d, a, t.u, t.v, sw, sw, &bg, sub, m, &amp,
+				if (refine(s, &s->work[0], d, a, t.u, t.v, sw, sw, &bg,
+					   sub, m, &amp,
 					   &t) || !(amp > 0)) {
 					s->dot_amp[g0 + k] = NAN;
 					continue;
@@ -1303,6 +1390,7 @@ static size_t neighbours(rec_session *s, size_t i, double r, float *flux,
 static void find_marker(rec_session *s)
 {
 	double r = 2.6 * s->pitch_px, best = 0, second = 0;
+	float *ring = s->work[0].ring;
 	int32_t bi = -1;
 	size_t i;
 
@@ -1314,10 +1402,10 @@ static void find_marker(rec_session *s)
 		/* the marker is larger as well as brighter */
 		if (d->sigma < 1.3 * s->sum.dot_sigma)
 			continue;
-		n = neighbours(s, i, r, s->ring, NULL, s->ring_cap);
+		n = neighbours(s, i, r, ring, NULL, s->ring_cap);
 		if (n < 3)
 			continue;
-		ratio = d->flux / rec_select(s->ring, n, n / 2);
+		ratio = d->flux / rec_select(ring, n, n / 2);
 		if (ratio > best) {
 			second = best;
 			best = ratio;
@@ -1344,6 +1432,7 @@ static void find_marker(rec_session *s)
 static void drop_merged(rec_session *s)
 {
 	const size_t half = s->ring_cap / 2;
+	float *ring = s->work[0].ring;
 	double r = 2.6 * s->pitch_px;
 	size_t i, k = 0;
 
@@ -1355,7 +1444,7 @@ static void drop_merged(rec_session *s)
 		/* both tests need a blob wider than the frame's typical dot */
 		if (d->marker || d->sigma < 1.05 * s->sum.dot_sigma)
 			continue;
-		n = neighbours(s, i, r, s->ring, s->ring + half, half);
+		n = neighbours(s, i, r, ring, ring + half, half);
 		if (n < 3)
 			continue;
 		{
@@ -1363,10 +1452,10 @@ static void drop_merged(rec_session *s)
 			size_t k2;
 
 			for (k2 = 0; k2 < n; k2++)
-				if (s->ring[k2] > fmax_nb)
-					fmax_nb = s->ring[k2];
-			double fmed = rec_select(s->ring, n, n / 2);
-			double smed = rec_select(s->ring + half, n, n / 2);
+				if (ring[k2] > fmax_nb)
+					fmax_nb = ring[k2];
+			double fmed = rec_select(ring, n, n / 2);
+			double smed = rec_select(ring + half, n, n / 2);
 
 			if ((d->flux > 1.3 * fmed && d->flux > 1.15 * fmax_nb &&
 			     d->sigma > 1.1 * smed) ||
@@ -1384,6 +1473,47 @@ static void drop_merged(rec_session *s)
 	if (k != s->n_dots) {
 		s->n_dots = k;
 		rec_hash_build(s);
+	}
+}
+
+enum { CENTROID_OK, CENTROID_FAINT, CENTROID_SHAPE };
+
+/*
+ * Job k of the centroid pass over dots [0, n_dots): its share of them,
+ * each refined in place with the frame's typical width (groups of
+ * touching dots have theirs already) and its verdict in comp_mark.
+ */
+static void centroid_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	struct rec_work *w = &s->work[k];
+	const size_t i0 = k * s->n_dots / s->n_work;
+	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
+	size_t i;
+
+	for (i = i0; i < i1; i++) {
+		const rec_dot keep = s->dots[i];
+		const double sw = keep.sigma > 1.6 * s->sum.dot_sigma ? 0 :
+								s->sum.dot_sigma;
+
+		s->comp_mark[i] = CENTROID_OK;
+		if (s->dot_group[i] >= 0) {
+			if (isnan(s->dot_amp[i])) {
+				s->comp_mark[i] = CENTROID_FAINT;
+				continue;
+			}
+		} else if (refine(s, w, s->fd, s->fa, keep.u, keep.v, keep.sigma,
+				  sw, &s->dot_bg[i], NULL, 0, NULL, &s->dots[i])) {
+			s->comp_mark[i] = CENTROID_FAINT;
+			continue;
+		}
+		/*
+		 * far wider than the rest: merged or smeared blobs; far
+		 * narrower than the optics allow: noise, hot pixels
+		 */
+		if (s->dots[i].sigma > s->o.max_sigma_ratio * s->sum.dot_sigma ||
+		    s->dots[i].sigma < 0.55 * s->sum.dot_sigma)
+			s->comp_mark[i] = CENTROID_SHAPE;
 	}
 }
 
@@ -1430,8 +1560,10 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 			return REC_E_DEPTH;
 		}
 	}
-	background(s, d, a);
-	ret = segment(s, d, a, err, err_len);
+	s->fd = d;
+	s->fa = a;
+	rec_parallel(s, background_job, s->n_work);
+	ret = segment_bands(s, err, err_len);
 	if (ret)
 		return ret;
 	nc = components(s, &overflow);
@@ -1568,8 +1700,8 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 			if (s->dot_group[k * n / n_s] >= 0)
 				continue;
-			if (!refine(s, d, a, t.u, t.v, t.sigma, 0, &bg, NULL, 0,
-				    NULL, &t))
+			if (!refine(s, &s->work[0], d, a, t.u, t.v, t.sigma, 0,
+				    &bg, NULL, 0, NULL, &t))
 				s->tmp[m++] = (float)t.sigma;
 		}
 		s->sum.dot_sigma = m ? rec_select(s->tmp, m, m / 2) : 1.0;
@@ -1581,35 +1713,21 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	 * than the rest (the marker) get their own adaptive width.
 	 */
 	refine_groups(s, d, a, n);
+	s->n_dots = n;
+	rec_parallel(s, centroid_job, s->n_work);
 	{
 		size_t k = 0;
 
 		for (i = 0; i < n; i++) {
-			rec_dot keep = s->dots[i];
-			double sw = keep.sigma > 1.6 * s->sum.dot_sigma ? 0 :
-									  s->sum.dot_sigma;
-			float bg = s->dot_bg[i];
-
-			if (s->dot_group[i] >= 0) {
-				if (isnan(s->dot_amp[i])) {
-					s->sum.n_rej_faint++;
-					continue;
-				}
-			} else if (refine(s, d, a, keep.u, keep.v, keep.sigma, sw,
-					  &bg, NULL, 0, NULL, &s->dots[i])) {
+			if (s->comp_mark[i] == CENTROID_FAINT) {
 				s->sum.n_rej_faint++;
 				continue;
 			}
-			/*
-			 * far wider than the rest: merged or smeared blobs;
-			 * far narrower than the optics allow: noise, hot pixels
-			 */
-			if (s->dots[i].sigma > s->o.max_sigma_ratio * s->sum.dot_sigma ||
-			    s->dots[i].sigma < 0.55 * s->sum.dot_sigma) {
+			if (s->comp_mark[i] == CENTROID_SHAPE) {
 				s->sum.n_rej_shape++;
 				continue;
 			}
-			s->dot_bg[k] = bg;
+			s->dot_bg[k] = s->dot_bg[i];
 			s->dots[k++] = s->dots[i];
 		}
 		s->n_dots = n = k;

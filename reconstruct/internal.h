@@ -75,6 +75,25 @@ struct rec_cand {
 #define REC_WIN_R 24   /* largest centroid window radius, px */
 #define REC_WIN_MAX (2 * REC_WIN_R + 1)
 
+/*
+ * The scratch of one job of a parallel pass (work[0] also serves the
+ * serial passes). A job owns its scratch for the pass, so jobs share no
+ * writable memory but their own slices of the session's arrays.
+ */
+#define REC_MAX_WORKERS 8
+struct rec_work {
+	float *samp;          /* samples of one tile (16-bit frames) */
+	int32_t *thr_int;     /* w: integer threshold of the current rows */
+	int16_t *thr_i16;     /* w: the same for 8-bit frames */
+	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
+	size_t run0, n_runs;  /* the band's runs: runs[run0, run0 + n_runs) */
+	int y0, y1;           /* the band's rows */
+	int full;             /* the band ran out of room for runs */
+	float *ring;          /* ring_cap floats: ring medians */
+	struct rec_ring *ring_set; /* REC_RING_CACHE rings' offsets met so far */
+	float *win;           /* REC_WIN_MAX^2: a dot's window */
+};
+
 struct rec_session {
 	const calib_station *st;
 	int w, h;
@@ -84,26 +103,27 @@ struct rec_session {
 	/* background tiles */
 	int tile, ntx, nty;
 	float *tile_bg, *tile_sig;
-	float *samp;          /* samples of one tile */
+	float *samp;          /* tile medians (the frame's noise) */
 	float *thr_rows;      /* nty x w: threshold interpolated along x */
-	int32_t *thr_int;     /* w: integer threshold of the current rows */
-	int16_t *thr_i16;     /* w: the same for 8-bit frames */
 	float *bg_rows;       /* nty x w: background interpolated along x */
 	int32_t *xl_ta, *xl_tb; /* w: the tiles either side of column x */
 	double *xl_f;         /* w: the weight of xl_tb */
-	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	uint16_t *zero_row;   /* w: the ambient when there is none */
 
+	/* parallel passes: the caller's runner, one scratch per job */
+	rec_runner runner;    /* run NULL: serial */
+	unsigned n_work;      /* jobs per pass, 1 .. REC_MAX_WORKERS */
+	struct rec_work work[REC_MAX_WORKERS];
+	/* the frames of the run in progress (for the jobs) */
+	const cvw_image *fd, *fa;
+
 	/* components */
-	struct rec_run *runs;
+	struct rec_run *runs; /* n_work bands of run_cap each */
 	size_t run_cap, n_runs;
 	struct rec_comp *comps;
 	size_t comp_cap;
-	float *ring;          /* scratch for ring medians */
-	struct rec_ring ring_set[REC_RING_CACHE]; /* rings' offsets met so far */
 	size_t ring_cap;
 	float *tmp;           /* dot_cap floats, medians over dots */
-	float *win;           /* REC_WIN_MAX^2: a dot's window */
 	float *dot_bg;        /* dot_cap: each dot's ring background */
 	uint8_t *comp_mark;   /* dot_cap: scratch flags */
 	int32_t *dot_group;   /* dot_cap: first dot of its touching group, or -1 */
@@ -147,6 +167,9 @@ struct rec_session {
 	uint32_t *point_dot;
 	size_t n_points;
 };
+
+/* session.c: job(s, k) for every k < n, through the runner if any */
+void rec_parallel(rec_session *s, rec_job_fn job, unsigned n);
 
 /* detect.c */
 int rec_detect_run(rec_session *s, const cvw_image *dots,

@@ -167,6 +167,29 @@ int rec_session_new(const calib_station *st, int width, int height,
 void rec_session_free(rec_session *s);
 
 /*
+ * Parallel passes. The module starts no thread of its own: a caller with
+ * cores to spare hands the session a runner, and the passes over rows and
+ * over dots (background, threshold bands, centroids, candidates) are each
+ * split into n_workers jobs run through it. run(ctx, job, arg, n) must
+ * call job(arg, k) exactly once for every k < n (n <= n_workers), from
+ * any threads at once, and return when every call has returned. The
+ * results are the same, bit for bit, with any number of workers.
+ */
+typedef void (*rec_job_fn)(void *arg, unsigned k);
+typedef struct rec_runner {
+	void (*run)(void *ctx, rec_job_fn job, void *arg, unsigned n);
+	void *ctx;
+	unsigned n_workers; /* 1 .. 8 */
+} rec_runner;
+
+/*
+ * Sets the session's runner (copied; ctx is borrowed and must outlive the
+ * session's runs), or back to serial with NULL. Returns 0, -EINVAL (no run
+ * function, n_workers 0 or above 8), -ENOMEM (the session stays as it was).
+ */
+int rec_session_set_runner(rec_session *s, const rec_runner *r);
+
+/*
  * Detection only: the dots of `dots` (minus `ambient`, which may be NULL),
  * with sub-pixel centroids and the reference marker flagged (marker = 1)
  * if found. Labels are -1. The images are borrowed for the call; both must

@@ -100,6 +100,82 @@ static int opts_check(const rec_opts *o, char *err, size_t err_len)
 			goto err_nomem;                      \
 	} while (0)
 
+/* One job's scratch (struct rec_work); 0 or -ENOMEM (freed by work_free). */
+static int work_alloc(const rec_session *s, struct rec_work *w)
+{
+	int i;
+
+	w->samp = malloc((size_t)s->tile * s->tile * sizeof(*w->samp));
+	w->thr_int = malloc((size_t)s->w * sizeof(*w->thr_int));
+	w->thr_i16 = malloc((size_t)s->w * sizeof(*w->thr_i16));
+	w->mask = malloc(((size_t)s->w + 63) / 64 * sizeof(*w->mask));
+	w->ring = malloc(s->ring_cap * sizeof(*w->ring));
+	w->ring_set = malloc(REC_RING_CACHE * sizeof(*w->ring_set));
+	w->win = malloc((size_t)REC_WIN_MAX * ((REC_WIN_MAX + 3) & ~3) *
+			sizeof(*w->win));
+	if (!w->samp || !w->thr_int || !w->thr_i16 || !w->mask || !w->ring ||
+	    !w->ring_set || !w->win)
+		return -ENOMEM;
+	for (i = 0; i < REC_RING_CACHE; i++)
+		w->ring_set[i].rr = -1;
+	return 0;
+}
+
+static void work_free(struct rec_work *w)
+{
+	free(w->samp);
+	free(w->thr_int);
+	free(w->thr_i16);
+	free(w->mask);
+	free(w->ring);
+	free(w->ring_set);
+	free(w->win);
+	memset(w, 0, sizeof(*w));
+}
+
+int rec_session_set_runner(rec_session *s, const rec_runner *r)
+{
+	unsigned n = r ? r->n_workers : 1, k;
+	struct rec_run *runs;
+
+	if (r && (!r->run || n < 1 || n > REC_MAX_WORKERS))
+		return -EINVAL;
+	for (k = 1; k < n; k++)
+		if (!s->work[k].win && work_alloc(s, &s->work[k])) {
+			work_free(&s->work[k]);
+			return -ENOMEM;
+		}
+	/* a band of run_cap runs per job: no band runs out before the frame does */
+	runs = realloc(s->runs, s->run_cap * n * sizeof(*runs));
+	if (!runs)
+		return -ENOMEM;
+	s->runs = runs;
+	for (k = n; k < REC_MAX_WORKERS; k++)
+		work_free(&s->work[k]);
+	s->n_work = n;
+	if (r)
+		s->runner = *r;
+	else
+		memset(&s->runner, 0, sizeof(s->runner));
+	return 0;
+}
+
+/*
+ * Runs job(s, k) for every k < n: through the caller's runner, or here,
+ * one after the other.
+ */
+void rec_parallel(rec_session *s, rec_job_fn job, unsigned n)
+{
+	unsigned k;
+
+	if (n > 1 && s->runner.run) {
+		s->runner.run(s->runner.ctx, job, s, n);
+		return;
+	}
+	for (k = 0; k < n; k++)
+		job(s, k);
+}
+
 int rec_session_new(const calib_station *st, int width, int height,
 		    size_t dot_cap, const rec_opts *opts, rec_session **out,
 		    char *err, size_t err_len)
@@ -146,15 +222,12 @@ int rec_session_new(const calib_station *st, int width, int height,
 	s->nty = (height + s->tile - 1) / s->tile;
 	ALLOC(s->tile_bg, (size_t)s->ntx * s->nty);
 	ALLOC(s->tile_sig, (size_t)s->ntx * s->nty);
-	ALLOC(s->samp, (size_t)s->tile * s->tile + (size_t)s->ntx * s->nty);
+	ALLOC(s->samp, (size_t)s->ntx * s->nty);
 	ALLOC(s->thr_rows, (size_t)s->nty * width);
-	ALLOC(s->thr_int, (size_t)width);
-	ALLOC(s->thr_i16, (size_t)width);
 	ALLOC(s->bg_rows, (size_t)s->nty * width);
 	ALLOC(s->xl_ta, (size_t)width);
 	ALLOC(s->xl_tb, (size_t)width);
 	ALLOC(s->xl_f, (size_t)width);
-	ALLOC(s->mask, ((size_t)width + 63) / 64);
 	ALLOC(s->zero_row, (size_t)width);
 	s->run_cap = (size_t)width * height / 32;
 	if (s->run_cap < 16 * dot_cap)
@@ -163,20 +236,15 @@ int rec_session_new(const calib_station *st, int width, int height,
 	s->comp_cap = s->run_cap;
 	ALLOC(s->comps, s->comp_cap);
 	s->ring_cap = 4096;
-	{
-		int i;
-
-		for (i = 0; i < REC_RING_CACHE; i++)
-			s->ring_set[i].rr = -1;
-	}
+	s->n_work = 1;
+	if (work_alloc(s, &s->work[0]))
+		goto err_nomem;
 	rec_xlerp(s);
-	ALLOC(s->ring, s->ring_cap);
 	ALLOC(s->tmp, dot_cap);
 	ALLOC(s->dot_bg, dot_cap);
 	ALLOC(s->comp_mark, dot_cap);
 	ALLOC(s->dot_group, dot_cap);
 	ALLOC(s->dot_amp, dot_cap);
-	ALLOC(s->win, (size_t)REC_WIN_MAX * ((REC_WIN_MAX + 3) & ~3));
 	ALLOC(s->dots, dot_cap);
 	s->gcell = 16;
 	s->gw = (width + s->gcell - 1) / s->gcell;
@@ -210,30 +278,29 @@ err_nomem_early:
 
 void rec_session_free(rec_session *s)
 {
+	unsigned k;
+
 	if (!s)
 		return;
 	rec_label_free(s);
 	free(s->tile_bg);
 	free(s->tile_sig);
+	for (k = 0; k < REC_MAX_WORKERS; k++)
+		work_free(&s->work[k]);
 	free(s->samp);
 	free(s->thr_rows);
-	free(s->thr_int);
-	free(s->thr_i16);
 	free(s->bg_rows);
 	free(s->xl_ta);
 	free(s->xl_tb);
 	free(s->xl_f);
-	free(s->mask);
 	free(s->zero_row);
 	free(s->runs);
 	free(s->comps);
-	free(s->ring);
 	free(s->tmp);
 	free(s->dot_bg);
 	free(s->comp_mark);
 	free(s->dot_group);
 	free(s->dot_amp);
-	free(s->win);
 	free(s->dots);
 	free(s->ghead);
 	free(s->gnext);

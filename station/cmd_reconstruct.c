@@ -15,6 +15,7 @@
 #include "calib/calib.h"
 #include "cv/cv.h"
 #include "reconstruct/reconstruct.h"
+#include "station/pool.h"
 #include "surface/surface.h"
 
 static void usage(FILE *out)
@@ -38,6 +39,9 @@ static void usage(FILE *out)
 		"  --depth-min MM     working range, camera depth (default 800)\n"
 		"  --depth-max MM     (default 2500)\n"
 		"  --max-miss MM      ray miss above which a label is rejected (default 0.25)\n"
+		"  --threads N        threads for detection and labelling (default: one\n"
+		"                     per core, at most 8; 1: this thread only). The\n"
+		"                     result is the same with any number.\n"
 		"  -q, --quiet        no summary\n"
 		"  -h, --help         this text\n"
 		"Exit codes: 0 ok, 1 reconstruction failed, 2 usage, 3 bad input, 4 output.\n");
@@ -130,6 +134,7 @@ int st_cmd_reconstruct(int argc, char **argv)
 		{ "depth-min", required_argument, NULL, 1 },
 		{ "depth-max", required_argument, NULL, 2 },
 		{ "max-miss", required_argument, NULL, 3 },
+		{ "threads", required_argument, NULL, 4 },
 		{ "quiet", no_argument, NULL, 'q' },
 		{ "help", no_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 },
@@ -140,6 +145,8 @@ int st_cmd_reconstruct(int argc, char **argv)
 	calib_station st;
 	cvw_image dots = { 0 }, amb = { 0 };
 	rec_session *s = NULL;
+	st_pool *pool = NULL;
+	unsigned threads = 0;
 	rec_result res;
 	rec_opts opts;
 	struct out_ctx ctx = { &res, NULL };
@@ -175,6 +182,20 @@ int st_cmd_reconstruct(int argc, char **argv)
 			if (parse_mm("--max-miss", optarg, &opts.max_miss_mm))
 				return ST_EXIT_USAGE;
 			break;
+		case 4: {
+			char *end;
+			long v;
+
+			errno = 0;
+			v = strtol(optarg, &end, 10);
+			if (errno || end == optarg || *end || v < 1 || v > 8) {
+				fprintf(stderr, "%s reconstruct: --threads '%s': a whole number from 1 to 8 expected\n",
+					st_progname, optarg);
+				return ST_EXIT_USAGE;
+			}
+			threads = (unsigned)v;
+			break;
+		}
 		case 'q':
 			quiet = 1;
 			break;
@@ -237,6 +258,18 @@ int st_cmd_reconstruct(int argc, char **argv)
 			dots_path, calib_path, err[0] ? err : rec_strerror(ret));
 		goto out_amb;
 	}
+	if (threads != 1) {
+		/* more threads only make it faster: without them, this one does it all */
+		ret = st_pool_new(threads, &pool);
+		if (!ret) {
+			rec_runner r = st_pool_runner(pool);
+
+			ret = rec_session_set_runner(s, &r);
+		}
+		if (ret)
+			fprintf(stderr, "%s reconstruct: warning: no worker threads (%s): running on one\n",
+				st_progname, strerror(-ret));
+	}
 	if (!quiet)
 		fprintf(stderr, "%s reconstruct: %s: detecting, labelling, triangulating\n",
 			st_progname, dots_path);
@@ -293,6 +326,7 @@ out_pts:
 	free(ctx.pts);
 out_session:
 	rec_session_free(s);
+	st_pool_free(pool);
 out_amb:
 	cvw_image_release(&amb);
 out_dots:

@@ -50,3 +50,12 @@ endforeach()
 # The detection benchmark's driver (tests/bench/detect.sh runs it; not a test).
 add_executable(detect_bench ${STATION_SOURCE_DIR}/tests/bench/detect_bench.c truth.c)
 target_link_libraries(detect_bench PRIVATE reconstruct calib stcv m)
+
+# The parallel passes give the serial result bit for bit (8- and 16-bit scans).
+add_executable(test_rec_parallel test_parallel.c)
+target_link_libraries(test_rec_parallel PRIVATE stationlib reconstruct calib stcv m)
+foreach(scan adolescent-normal adolescent-dim)
+  add_test(NAME reconstruct.parallel.${scan}
+    COMMAND test_rec_parallel ${recon_calib} ${STATION_SOURCE_DIR}/fixtures/scans/${scan})
+  set_tests_properties(reconstruct.parallel.${scan} PROPERTIES FIXTURES_REQUIRED recon_calib)
+endforeach()
