@@ -217,8 +217,8 @@ static double tri(rec_session *s, size_t i, size_t l, double *depth,
 	return miss;
 }
 
-static void cand_add(rec_session *s, size_t i, int32_t label, double depth,
-		     double miss)
+static void cand_add(rec_session *s, size_t i, int32_t label, float depth,
+		     float miss)
 {
 	struct rec_cand *c = s->cand + i * REC_MAX_CAND;
 	int n = s->n_cand[i], k;
@@ -241,8 +241,8 @@ static void cand_add(rec_session *s, size_t i, int32_t label, double depth,
 		s->n_cand[i] = (uint8_t)(n + 1);
 	}
 	c[k].label = label;
-	c[k].depth = (float)depth;
-	c[k].miss = (float)miss;
+	c[k].depth = depth;
+	c[k].miss = miss;
 }
 
 #define CAND_LAZY 0xff /* n_cand: candidates not computed yet */
@@ -260,20 +260,19 @@ static void camera_rays(rec_session *s)
 
 #define SEEN_MAX 4 /* labels tried last, for the nodes two segments share */
 
-/* Label l as a candidate of dot i if its rays meet within the working range. */
-static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
-		     int *n_seen)
+/*
+ * Do the rays of dot i and label l meet within max_miss_mm at a depth
+ * inside the working range? 1 and *c (label, depth, miss), or 0. The one
+ * test behind a dot's candidate list and behind the single-label
+ * question (cand_get).
+ */
+static int cand_test(rec_session *s, size_t i, size_t l, struct rec_cand *c)
 {
 	double depth = 0, miss;
-	int k;
 
 	if (!s->pray_ok[l])
-		return;
-	for (k = 0; k < *n_seen && k < SEEN_MAX; k++)
-		if (seen[k] == (int32_t)l)
-			return;
-	seen[*n_seen % SEEN_MAX] = (int32_t)l;
-	(*n_seen)++;
+		return 0;
+	cam_ray(s, i);
 	{
 		/*
 		 * The distance of the two lines first, |w . (d1 x d2)| / |d1 x
@@ -290,13 +289,32 @@ static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
 
 		/* 1.5: margin for the rounding of either formula */
 		if (wn * wn > 1.5 * s->o.max_miss_mm * s->o.max_miss_mm * nn)
-			return;
+			return 0;
 	}
 	miss = tri(s, i, l, &depth, NULL);
 	if (miss < 0 || miss > s->o.max_miss_mm || depth < s->o.depth_min ||
 	    depth > s->o.depth_max)
-		return;
-	cand_add(s, i, (int32_t)l, depth, miss);
+		return 0;
+	c->label = (int32_t)l;
+	c->depth = (float)depth;
+	c->miss = (float)miss;
+	return 1;
+}
+
+/* Label l as a candidate of dot i if its rays meet within the working range. */
+static void node_try(rec_session *s, size_t i, size_t l, int32_t *seen,
+		     int *n_seen)
+{
+	struct rec_cand c;
+	int k;
+
+	for (k = 0; k < *n_seen && k < SEEN_MAX; k++)
+		if (seen[k] == (int32_t)l)
+			return;
+	seen[*n_seen % SEEN_MAX] = (int32_t)l;
+	(*n_seen)++;
+	if (cand_test(s, i, l, &c))
+		cand_add(s, i, c.label, c.depth, c.miss);
 }
 
 /*
@@ -392,17 +410,28 @@ static void dot_cands(rec_session *s, size_t i)
 	}
 }
 
-static const struct rec_cand *cand_find(rec_session *s, size_t i,
-					int32_t label)
+/*
+ * Is `label` a candidate of dot i? 1 and *out, or 0. From the dot's list
+ * when it has one; otherwise by the list's own test on that label alone
+ * (the list is made only for the dots whose alternatives are weighed:
+ * best_hypothesis). The two agree: the list holds every label that passes
+ * the test (the scan's corridor, GRID_TOL, is several times wider than
+ * the widest fit) up to REC_MAX_CAND of them.
+ */
+static int cand_get(rec_session *s, size_t i, int32_t label,
+		    struct rec_cand *out)
 {
 	const struct rec_cand *c = s->cand + i * REC_MAX_CAND;
 	int k;
 
-	dot_cands(s, i);
+	if (s->n_cand[i] == CAND_LAZY)
+		return cand_test(s, i, (size_t)label, out);
 	for (k = 0; k < s->n_cand[i]; k++)
-		if (c[k].label == label)
-			return &c[k];
-	return NULL;
+		if (c[k].label == label) {
+			*out = c[k];
+			return 1;
+		}
+	return 0;
 }
 
 /* Labelled grid neighbours of label l whose depth is within step of z. */
@@ -444,17 +473,16 @@ static int fits_at(rec_session *s, double u, double v, double rad,
 			int32_t j;
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
-				const struct rec_cand *cd;
+				struct rec_cand cd;
 				double dz;
 
 				double du = s->dots[j].u - u, dv = s->dots[j].v - v;
 
 				if (j == skip || du * du + dv * dv > rad * rad)
 					continue;
-				cd = cand_find(s, (size_t)j, label);
-				if (!cd)
+				if (!cand_get(s, (size_t)j, label, &cd))
 					continue;
-				dz = fabs(cd->depth - z);
+				dz = fabs(cd.depth - z);
 				if (dz > s->o.max_step_mm)
 					continue;
 				n++;
@@ -506,14 +534,15 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
 static int best_hypothesis(rec_session *s, int32_t j, int32_t l)
 {
 	const struct rec_cand *c = s->cand + (size_t)j * REC_MAX_CAND;
-	const struct rec_cand *me = cand_find(s, (size_t)j, l);
+	struct rec_cand me;
 	int k, mine;
 
-	if (!me)
+	dot_cands(s, (size_t)j);
+	if (!cand_get(s, (size_t)j, l, &me))
 		return 0;
 	if (s->n_cand[j] <= 1)
 		return 1;
-	mine = lattice_support(s, j, l, me->depth);
+	mine = lattice_support(s, j, l, me.depth);
 	if (mine >= 3)
 		return 1;
 	for (k = 0; k < s->n_cand[j]; k++) {
@@ -599,7 +628,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
 				const rec_dot *d = &s->dots[j];
-				const struct rec_cand *cd;
+				struct rec_cand cd;
 				double dz;
 
 				if ((d->u - uv[0]) * (d->u - uv[0]) +
@@ -608,8 +637,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 					continue;
 				if (s->dots[j].status == REC_DOT_DETACHED)
 					s->dots[j].status = REC_DOT_UNLABELLED;
-				cd = cand_find(s, (size_t)j, (int32_t)ln);
-				if (!cd) {
+				if (!cand_get(s, (size_t)j, (int32_t)ln, &cd)) {
 					double depth = 0, miss = tri(s, (size_t)j, ln, &depth, NULL);
 
 					if (miss > s->o.max_miss_mm &&
@@ -618,7 +646,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 						s->dots[j].status = REC_DOT_MISS;
 					continue;
 				}
-				dz = fabs(cd->depth - zp);
+				dz = fabs(cd.depth - zp);
 				if (dz > s->o.max_step_mm)
 					continue;
 				found++;
@@ -636,15 +664,16 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	if (best < 0)
 		return -1;
 	{
-		const struct rec_cand *cd = cand_find(s, (size_t)best, (int32_t)ln);
+		struct rec_cand cd;
 
+		cand_get(s, (size_t)best, (int32_t)ln, &cd);
 		/* two labelled neighbours agree already: no need to weigh aliases */
-		if (support(s, rn, cn, cd->depth) < 2 &&
+		if (support(s, rn, cn, cd.depth) < 2 &&
 		    !best_hypothesis(s, best, (int32_t)ln)) {
 			s->dots[best].status = REC_DOT_AMBIGUOUS;
 			return -1;
 		}
-		assign(s, (size_t)best, ln, cd->depth);
+		assign(s, (size_t)best, ln, cd.depth);
 	}
 	return best;
 }
