@@ -1429,14 +1429,17 @@ static void find_marker(rec_session *s)
  * brighter and wider than its neighbours, with a centre between the two:
  * dropped (the marker excepted).
  */
-static void drop_merged(rec_session *s)
+static void merged_job(void *arg, unsigned job)
 {
+	rec_session *s = arg;
 	const size_t half = s->ring_cap / 2;
-	float *ring = s->work[0].ring;
-	double r = 2.6 * s->pitch_px;
-	size_t i, k = 0;
+	float *ring = s->work[job].ring;
+	const double r = 2.6 * s->pitch_px;
+	const size_t i0 = job * s->n_dots / s->n_work;
+	const size_t i1 = (job + 1) * s->n_dots / s->n_work;
+	size_t i;
 
-	for (i = 0; i < s->n_dots; i++) {
+	for (i = i0; i < i1; i++) {
 		const rec_dot *d = &s->dots[i];
 		size_t n;
 
@@ -1463,6 +1466,14 @@ static void drop_merged(rec_session *s)
 				s->comp_mark[i] = 1;
 		}
 	}
+}
+
+static void drop_merged(rec_session *s)
+{
+	size_t i, k = 0;
+
+	/* each dot judged against its neighbours (comp_mark), in parallel */
+	rec_parallel(s, merged_job, s->n_work);
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->comp_mark[i]) {
 			s->sum.n_rej_touching++;
@@ -1745,10 +1756,17 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 		size_t n_s = n < 257 ? n : 257, k;
 
 		for (k = 0; k < n_s; k++) {
+			const rec_dot *d = &s->dots[k * n / n_s];
 			double dist;
 
-			rec_hash_nearest(s, s->dots[k * n / n_s].u, s->dots[k * n / n_s].v,
-					 4.0 * s->gcell, (int32_t)(k * n / n_s), &dist);
+			/*
+			 * one cell's radius first: a neighbour found there is
+			 * the nearest of any radius
+			 */
+			if (rec_hash_nearest(s, d->u, d->v, s->gcell,
+					     (int32_t)(k * n / n_s), &dist) < 0)
+				rec_hash_nearest(s, d->u, d->v, 4.0 * s->gcell,
+						 (int32_t)(k * n / n_s), &dist);
 			s->tmp[k] = dist > 0 ? (float)dist : 1e9f;
 		}
 		s->pitch_px = rec_select(s->tmp, n_s, n_s / 2);

@@ -89,7 +89,7 @@ struct rec_work {
 	size_t run0, n_runs;  /* the band's runs: runs[run0, run0 + n_runs) */
 	int y0, y1;           /* the band's rows */
 	int full;             /* the band ran out of room for runs */
-	float *ring;          /* ring_cap floats: ring medians */
+	float *ring;          /* ring_cap floats: ring medians, other medians */
 	struct rec_ring *ring_set; /* REC_RING_CACHE rings' offsets met so far */
 	float *win;           /* REC_WIN_MAX^2: a dot's window */
 };
@@ -159,6 +159,7 @@ struct rec_session {
 	struct rec_cand *cand;  /* dot_cap x REC_MAX_CAND */
 	uint8_t *n_cand;      /* dot_cap */
 	double *miss_region;  /* blocks of 8 x 8 labels: regional miss level */
+	size_t marker_dot;    /* the marker's dot (for the jobs) */
 
 	/* outputs */
 	double *points;

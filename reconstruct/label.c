@@ -690,64 +690,65 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
  */
 #define MISS_BLOCK 8 /* labels per side of a block of the regional miss level */
 
-static void miss_checks(rec_session *s, size_t m)
+/* Job k of the regional miss levels: its share of the blocks' medians. */
+static void miss_region_job(void *arg, unsigned job)
 {
+	rec_session *s = arg;
 	const int nbr = (s->rows + MISS_BLOCK - 1) / MISS_BLOCK;
 	const int nbc = (s->cols + MISS_BLOCK - 1) / MISS_BLOCK;
-	size_t i, n = 0;
-	double g;
-	int br, bc;
+	const int b0 = (int)(job * (unsigned)(nbr * nbc) / s->n_work);
+	const int b1 = (int)((job + 1) * (unsigned)(nbr * nbc) / s->n_work);
+	const double g = s->sum.miss_median_mm;
+	float *tmp = s->work[job].ring; /* 9 x 64 values of ring_cap (4096) */
+	int b;
 
-	for (i = 0; i < s->n_dots; i++)
-		if (s->dots[i].row >= 0)
-			s->tmp[n++] = s->dot_miss[i];
-	if (n < 8)
-		return;
-	g = rec_select(s->tmp, n, n / 2);
-	s->sum.miss_median_mm = g;
-	/*
-	 * The regional miss level: the median over 3 x 3 blocks of 8 x 8
-	 * labels around each block. A calibration's error varies slowly over
-	 * the grid; an alias patch is a local excess over its region.
-	 */
-	for (br = 0; br < nbr; br++)
-		for (bc = 0; bc < nbc; bc++) {
-			int r, c;
-			size_t k = 0;
+	for (b = b0; b < b1; b++) {
+		const int br = b / nbc, bc = b % nbc;
+		int r, c;
+		size_t k = 0;
 
-			for (r = (br - 1) * MISS_BLOCK; r < (br + 2) * MISS_BLOCK; r++)
-				for (c = (bc - 1) * MISS_BLOCK; c < (bc + 2) * MISS_BLOCK; c++) {
-					int32_t j;
+		for (r = (br - 1) * MISS_BLOCK; r < (br + 2) * MISS_BLOCK; r++)
+			for (c = (bc - 1) * MISS_BLOCK; c < (bc + 2) * MISS_BLOCK; c++) {
+				int32_t j;
 
-					if (r < 0 || r >= s->rows || c < 0 || c >= s->cols)
-						continue;
-					j = s->label_dot[(size_t)r * s->cols + c];
-					if (j >= 0)
-						s->tmp[k++] = s->dot_miss[j];
-				}
-			s->miss_region[br * nbc + bc] =
-				k >= 16 ? fmax(g, rec_select(s->tmp, k, k / 2)) : g;
-		}
-	for (i = 0; i < s->n_dots; i++) {
-		int r = s->dots[i].row, c = s->dots[i].col;
-		double ref, thr1;
+				if (r < 0 || r >= s->rows || c < 0 || c >= s->cols)
+					continue;
+				j = s->label_dot[(size_t)r * s->cols + c];
+				if (j >= 0)
+					tmp[k++] = s->dot_miss[j];
+			}
+		s->miss_region[b] = k >= 16 ? fmax(g, rec_select(tmp, k, k / 2)) : g;
+	}
+}
+
+/*
+ * Job k of the miss checks: its share of the dots, each judged against
+ * its region (comp_of -3) and its 5 x 5 lattice neighbourhood (-4). Reads
+ * the lattice only; the verdicts are applied after all jobs.
+ */
+static void miss_dots_job(void *arg, unsigned job)
+{
+	rec_session *s = arg;
+	const int nbc = (s->cols + MISS_BLOCK - 1) / MISS_BLOCK;
+	const size_t i0 = job * s->n_dots / s->n_work;
+	const size_t i1 = (job + 1) * s->n_dots / s->n_work;
+	const size_t m = s->marker_dot;
+	size_t i;
+
+	for (i = i0; i < i1; i++) {
+		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
+		double ref, thr1, thr2;
+		size_t k = 0, n_le = 0;
 
 		s->comp_of[i] = 0;
 		if (r < 0 || i == m)
 			continue;
 		ref = s->miss_region[(r / MISS_BLOCK) * nbc + c / MISS_BLOCK];
 		thr1 = fmax(s->o.miss_floor_mm, s->o.miss_ratio * ref);
-		if (s->dot_miss[i] > thr1)
+		if (s->dot_miss[i] > thr1) {
 			s->comp_of[i] = -3;
-	}
-	for (i = 0; i < s->n_dots; i++) {
-		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
-		double ref, thr2;
-		size_t k = 0, n_le = 0;
-
-		if (r < 0 || i == m || s->comp_of[i])
 			continue;
-		ref = s->miss_region[(r / MISS_BLOCK) * nbc + c / MISS_BLOCK];
+		}
 		thr2 = fmax(0.5 * s->o.miss_floor_mm, 0.5 * s->o.miss_ratio * ref);
 		for (dr = -2; dr <= 2; dr++)
 			for (dc = -2; dc <= 2; dc++) {
@@ -769,6 +770,26 @@ static void miss_checks(rec_session *s, size_t m)
 		if (k >= 3 && n_le <= k / 2)
 			s->comp_of[i] = -4;
 	}
+}
+
+static void miss_checks(rec_session *s, size_t m)
+{
+	size_t i, n = 0;
+
+	for (i = 0; i < s->n_dots; i++)
+		if (s->dots[i].row >= 0)
+			s->tmp[n++] = s->dot_miss[i];
+	if (n < 8)
+		return;
+	s->sum.miss_median_mm = rec_select(s->tmp, n, n / 2);
+	/*
+	 * The regional miss level: the median over 3 x 3 blocks of 8 x 8
+	 * labels around each block. A calibration's error varies slowly over
+	 * the grid; an alias patch is a local excess over its region.
+	 */
+	rec_parallel(s, miss_region_job, s->n_work);
+	s->marker_dot = m;
+	rec_parallel(s, miss_dots_job, s->n_work);
 	for (i = 0; i < s->n_dots; i++)
 		if (s->comp_of[i] < 0)
 			unassign(s, i, REC_DOT_MISS);
