@@ -782,9 +782,10 @@ static void gauss_row(double t0, double inv, double c, int n, double *w)
 
 /*
  * Background-subtracted window of radius R around (cx, cy) into win
- * (rows of WIN_STRIDE(2R + 1) floats, zero beyond the window and the
- * image), minus the Gaussian models of blended neighbours (sub: n_sub
- * quadruples u, v, amplitude, sigma).
+ * (rows of WIN_STRIDE(2R + 1) floats, zero beyond the image; the lanes
+ * of a row past the window's 2R + 1 may hold anything, their column
+ * moments are never read), minus the Gaussian models of blended
+ * neighbours (sub: n_sub quadruples u, v, amplitude, sigma).
  */
 static void window_load(const rec_session *s, float *win, const cvw_image *d,
 			const cvw_image *a, int cx, int cy, int R, double b,
@@ -837,7 +838,11 @@ static void window_load(const rec_session *s, float *win, const cvw_image *d,
 					for (j = 0; j < WS / 4; j++)
 						_mm_storeu_ps(row + 4 * j,
 							      _mm_sub_ps(_mm_cvtepi32_ps(q[j]), vb));
-					x = x1 + 1;
+					/*
+					 * the lanes past the window hold pixels, not
+					 * zeros: their column moments are never read
+					 */
+					continue;
 				}
 #endif
 				for (; x < x0; x++)
@@ -1031,7 +1036,7 @@ static int refine(const rec_session *s, struct rec_work *w,
 		  rec_dot *dot)
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
-	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX];
+	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX], inv = 0, ce = 0;
 	int it, R, W, cx = rec_iround(u0), cy = rec_iround(v0);
 
 	if (sig0 > 6)
@@ -1046,7 +1051,7 @@ static int refine(const rec_session *s, struct rec_work *w,
 		b = n ? rec_select(w->ring, n, n / 2) : bg_at(s, cx, cy);
 		*bg_io = (float)b;
 	}
-	R = rec_iceil(3.0 * (fixed_sw > 0 ? sw : fmax(sw, sig0))) + 1;
+	R = fixed_sw > 0 ? rec_iceil(3.0 * sw) : rec_iceil(3.0 * fmax(sw, sig0)) + 1;
 	if (R > REC_WIN_R)
 		R = REC_WIN_R;
 	W = 2 * R + 1;
@@ -1054,13 +1059,17 @@ static int refine(const rec_session *s, struct rec_work *w,
 
 	for (it = 0; it < (fixed_sw > 0 ? 10 : 6); it++) {
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
-		const double inv = 1.0 / (2 * sw * sw), ce = exp(-2 * inv);
 		double M, du, dv;
 		const int WS = WIN_STRIDE(W), nv = WS / 4;
 		float c0[WIN_STRIDE(REC_WIN_MAX)], c1[WIN_STRIDE(REC_WIN_MAX)];
 		float c2[WIN_STRIDE(REC_WIN_MAX)];
 		int x;
 
+		if (it == 0 || fixed_sw <= 0) {
+			/* the weight's width changes only when it adapts */
+			inv = 1.0 / (2 * sw * sw);
+			ce = exp(-2 * inv);
+		}
 		gauss_row(cx - R - u, inv, ce, W, wx);
 		gauss_row(cy - R - v, inv, ce, W, wy);
 		/*
