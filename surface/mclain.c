@@ -120,6 +120,8 @@ struct surf_mclain {
 	size_t q_head, q_tail, q_cap;
 	uint64_t *table;
 	size_t tmask, n_open, open_cap;
+	uint32_t *out; /* 2 per point: the open lines out of it */
+	size_t ovf_base, n_ovf;
 	uint64_t last_append;
 
 	/* output */
@@ -162,9 +164,13 @@ static inline uint64_t line_key(uint32_t u, uint32_t v)
 }
 
 /*
- * The home slot keeps the lines of one point together and, since internal
- * indices follow the buckets, lines that are near in the plane near in
- * memory.
+ * The open lines out of point u are kept at u: out[2 u] and out[2 u + 1]
+ * hold v for up to two open lines u->v (SURF_NONE: free). More lines out
+ * of one point at once (the front touching itself at u; rare) go to the
+ * hash table, n_ovf of them. A line's slot number is its out index, or
+ * ovf_base + its table slot.
+ *
+ * In the table the home slot keeps the lines of one point together.
  */
 static inline size_t line_home(const surf_mclain *m, uint64_t k)
 {
@@ -172,7 +178,7 @@ static inline size_t line_home(const surf_mclain *m, uint64_t k)
 }
 
 /* The table slot holding line k, or SIZE_MAX. */
-static inline size_t line_find(const surf_mclain *m, uint64_t k)
+static inline size_t hash_find(const surf_mclain *m, uint64_t k)
 {
 	for (size_t s = line_home(m, k);; s = (s + 1) & m->tmask) {
 		uint64_t e = m->table[s];
@@ -184,20 +190,49 @@ static inline size_t line_find(const surf_mclain *m, uint64_t k)
 	}
 }
 
+/* The slot of open line k, or SIZE_MAX. */
+static inline size_t line_find(const surf_mclain *m, uint64_t k)
+{
+	size_t o = 2 * (size_t)(k >> 32);
+	uint32_t v = (uint32_t)k;
+
+	if (m->out[o] == v)
+		return o;
+	if (m->out[o + 1] == v)
+		return o + 1;
+	if (m->n_ovf) {
+		size_t s = hash_find(m, k);
+
+		if (s != SIZE_MAX)
+			return m->ovf_base + s;
+	}
+	return SIZE_MAX;
+}
+
 /* List_Append: into the set of open lines and at the tail of the list. */
 static int line_append(surf_mclain *m, uint64_t k)
 {
-	size_t s = line_home(m, k);
+	size_t o = 2 * (size_t)(k >> 32);
+	uint32_t v = (uint32_t)k;
 
 	if (m->q_tail >= m->q_cap || m->n_open >= m->open_cap)
 		return ERR_INTERNAL;
 	/* k open already would mean a second triangle on its side */
-	while (m->table[s] != LINE_EMPTY) {
-		if (m->table[s] == k)
-			return ERR_INTERNAL;
-		s = (s + 1) & m->tmask;
+	if (m->out[o] == v || m->out[o + 1] == v ||
+	    (m->n_ovf && hash_find(m, k) != SIZE_MAX))
+		return ERR_INTERNAL;
+	if (m->out[o] == SURF_NONE) {
+		m->out[o] = v;
+	} else if (m->out[o + 1] == SURF_NONE) {
+		m->out[o + 1] = v;
+	} else {
+		size_t s = line_home(m, k);
+
+		while (m->table[s] != LINE_EMPTY)
+			s = (s + 1) & m->tmask;
+		m->table[s] = k;
+		m->n_ovf++;
 	}
-	m->table[s] = k;
 	m->n_open++;
 	m->queue[m->q_tail++] = k;
 	m->last_append = k;
@@ -205,16 +240,21 @@ static int line_append(surf_mclain *m, uint64_t k)
 }
 
 /*
- * List_Delete of the line in table slot s. Its entry in the list's queue
- * stays and is skipped when popped (it is no longer open).
+ * List_Delete of the line in slot s. Its entry in the list's queue stays
+ * and is skipped when popped (it is no longer open).
  */
 static void line_delete(surf_mclain *m, size_t s)
 {
-	size_t i = s, j;
+	size_t i, j;
 
 	m->n_open--;
+	if (s < m->ovf_base) {
+		m->out[s] = SURF_NONE;
+		return;
+	}
+	m->n_ovf--;
 	/* Backward-shift deletion keeps the probe sequences unbroken. */
-	for (;;) {
+	for (i = s - m->ovf_base;;) {
 		m->table[i] = LINE_EMPTY;
 		j = i;
 		for (;;) {
@@ -1853,6 +1893,7 @@ void surf_mclain_free(surf_mclain *m)
 	free(m->rowidx);
 	free(m->queue);
 	free(m->table);
+	free(m->out);
 	free(m->poly);
 	free(m->poly2);
 	free(m->inv);
@@ -1921,6 +1962,8 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->rowidx = ws_alloc(n * sizeof(*m->rowidx));
 	m->queue = ws_alloc(m->q_cap * sizeof(*m->queue));
 	m->table = ws_alloc((m->tmask + 1) * sizeof(*m->table));
+	m->ovf_base = 2 * n;
+	m->out = ws_alloc(m->ovf_base * sizeof(*m->out));
 	m->poly = ws_alloc((n + 1) * sizeof(*m->poly));
 	m->poly2 = ws_alloc((n + 1) * sizeof(*m->poly2));
 	m->inv = ws_alloc(n * sizeof(*m->inv));
@@ -1930,7 +1973,7 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	m->onseg = ws_alloc(n * sizeof(*m->onseg));
 	if (!m->flag || !m->dup_of || !m->cellof || !m->used || !m->orig ||
 	    !m->xy || !m->status || !m->ties || !m->cstart || !m->colidx ||
-	    !m->rowidx || !m->queue ||
+	    !m->rowidx || !m->queue || !m->out ||
 	    !m->table || !m->poly || !m->poly2 || !m->inv || !m->segxy ||
 	    !m->seg_start || !m->seg_stamp || !m->onseg) {
 		surf_mclain_free(m);
@@ -1938,6 +1981,7 @@ int surf_mclain_new(size_t max_pts, surf_mclain **out)
 	}
 	for (size_t i = 0; i <= m->tmask; i++)
 		m->table[i] = LINE_EMPTY;
+	memset(m->out, 0xff, m->ovf_base * sizeof(*m->out));
 	*out = m;
 	return 0;
 }
