@@ -15,6 +15,8 @@
 #include "capture/capture.h"
 #include "cv/cv.h"
 #include "station/hash.h"
+#include "station/log.h"
+#include "station/pool.h"
 #include "surface/surface.h"
 
 #define DOT_CAP 16384
@@ -31,6 +33,7 @@ struct st_pipeline {
 	cap_camera *cam;
 	cap_camera_info info;
 	rec_session *rec;
+	st_pool *pool; /* the cores lent to the reconstruction (NULL: one) */
 	surf_mclain *mclain;
 	cap_sequence_result seq;
 	/* Per-capture buffers, DOT_CAP entries. */
@@ -225,6 +228,15 @@ int st_pipeline_open(const st_config *cfg, const char *replay_dir,
 			 p->calib_path, m);
 		goto err_cam;
 	}
+	/* every core for detection and labelling; one is enough to work */
+	rc = st_pool_new(0, &p->pool);
+	if (!rc) {
+		rec_runner r = st_pool_runner(p->pool);
+
+		rc = rec_session_set_runner(p->rec, &r);
+	}
+	if (rc)
+		st_log(ST_LOG_WARNING, "reconstruction on one thread: %s", strerror(-rc));
 	rc = surf_mclain_new(DOT_CAP, &p->mclain);
 	if (rc < 0) {
 		snprintf(err, err_len, "McLain workspace: %s", surf_strerror(rc));
@@ -254,6 +266,7 @@ err_bufs:
 	surf_mclain_free(p->mclain);
 err_rec:
 	rec_session_free(p->rec);
+	st_pool_free(p->pool);
 err_cam:
 	cap_camera_close(p->cam);
 err_proj:
@@ -282,6 +295,7 @@ void st_pipeline_close(st_pipeline *p)
 	free(p->tris);
 	surf_mclain_free(p->mclain);
 	rec_session_free(p->rec);
+	st_pool_free(p->pool);
 	calib_station_free(&p->calib);
 	free(p);
 }
