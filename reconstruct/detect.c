@@ -452,7 +452,7 @@ static int run_add(rec_session *s, struct rec_work *w, const cvw_image *d,
 	int32_t me;
 	size_t q;
 
-	if (w->n_runs >= s->run_cap)
+	if (w->n_runs >= w->run_room)
 		return -1;
 	me = (int32_t)(w->run0 + w->n_runs++);
 	r = &s->runs[me];
@@ -611,7 +611,7 @@ static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
 
 /*
  * Job k of the threshold pass: band k of rows (each band's runs have a
- * region of run_cap of their own, in band order, so run indices stay in
+ * region of band_cap of their own, in band order, so run indices stay in
  * row order across bands).
  */
 static void segment_job(void *arg, unsigned k)
@@ -621,7 +621,8 @@ static void segment_job(void *arg, unsigned k)
 
 	wk->y0 = (int)(k * (unsigned)s->h / s->n_work);
 	wk->y1 = (int)((k + 1) * (unsigned)s->h / s->n_work);
-	wk->run0 = k * s->run_cap;
+	wk->run0 = k * s->band_cap;
+	wk->run_room = s->band_cap;
 	segment(s, wk, s->fd, s->fa);
 }
 
@@ -636,6 +637,21 @@ static int segment_bands(rec_session *s, char *err, size_t err_len)
 	unsigned k;
 
 	rec_parallel(s, segment_job, s->n_work);
+	for (k = 0; k < s->n_work; k++)
+		if (s->work[k].full)
+			break;
+	if (k < s->n_work && s->n_work > 1) {
+		/* a band too full for its share: the frame in one band */
+		struct rec_work *wk = &s->work[0];
+
+		wk->y0 = 0;
+		wk->y1 = s->h;
+		wk->run0 = 0;
+		wk->run_room = s->run_cap;
+		segment(s, wk, s->fd, s->fa);
+		for (k = 1; k < s->n_work; k++)
+			s->work[k].n_runs = 0;
+	}
 	s->n_runs = 0;
 	for (k = 0; k < s->n_work; k++) {
 		s->n_runs += s->work[k].n_runs;

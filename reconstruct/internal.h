@@ -80,13 +80,14 @@ struct rec_cand {
  * serial passes). A job owns its scratch for the pass, so jobs share no
  * writable memory but their own slices of the session's arrays.
  */
-#define REC_MAX_WORKERS 8
+#define REC_MAX_JOBS 8
 struct rec_work {
 	float *samp;          /* samples of one tile (16-bit frames) */
 	int32_t *thr_int;     /* w: integer threshold of the current rows */
 	int16_t *thr_i16;     /* w: the same for 8-bit frames */
 	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	size_t run0, n_runs;  /* the band's runs: runs[run0, run0 + n_runs) */
+	size_t run_room;      /* the most the band may hold */
 	int y0, y1;           /* the band's rows */
 	int full;             /* the band ran out of room for runs */
 	float *ring;          /* ring_cap floats: ring medians, other medians */
@@ -112,14 +113,15 @@ struct rec_session {
 
 	/* parallel passes: the caller's runner, one scratch per job */
 	rec_runner runner;    /* run NULL: serial */
-	unsigned n_work;      /* jobs per pass, 1 .. REC_MAX_WORKERS */
-	struct rec_work work[REC_MAX_WORKERS];
+	unsigned n_work;      /* jobs per pass, 1 .. REC_MAX_JOBS */
+	struct rec_work work[REC_MAX_JOBS];
 	/* the frames of the run in progress (for the jobs) */
 	const cvw_image *fd, *fa;
 
 	/* components */
-	struct rec_run *runs; /* n_work bands of run_cap each */
-	size_t run_cap, n_runs;
+	struct rec_run *runs; /* n_work bands of band_cap each */
+	size_t run_cap, n_runs; /* run_cap: the frame's most */
+	size_t band_cap;
 	struct rec_comp *comps;
 	size_t comp_cap;
 	size_t ring_cap;

@@ -169,11 +169,12 @@ void rec_session_free(rec_session *s);
 /*
  * Parallel passes. The module starts no thread of its own: a caller with
  * cores to spare hands the session a runner, and the passes over rows and
- * over dots (background, threshold bands, centroids, candidates) are each
- * split into n_workers jobs run through it. run(ctx, job, arg, n) must
- * call job(arg, k) exactly once for every k < n (n <= n_workers), from
- * any threads at once, and return when every call has returned. The
- * results are the same, bit for bit, with any number of workers.
+ * over dots (background, threshold bands, centroids, merged blobs, miss
+ * checks) are each split into jobs run through it: four per worker, at
+ * most 8, so that a worker that starts late holds a pass up little.
+ * run(ctx, job, arg, n) must call job(arg, k) exactly once for every
+ * k < n, from up to n_workers threads at once, and return when every call
+ * has returned. The results are the same, bit for bit, with any runner.
  */
 typedef void (*rec_job_fn)(void *arg, unsigned k);
 typedef struct rec_runner {

@@ -135,24 +135,33 @@ static void work_free(struct rec_work *w)
 
 int rec_session_set_runner(rec_session *s, const rec_runner *r)
 {
+	/*
+	 * Four jobs a thread: a thread that starts late or is preempted
+	 * holds up a pass by a quarter of its share at most
+	 */
 	unsigned n = r ? r->n_workers : 1, k;
 	struct rec_run *runs;
 
-	if (r && (!r->run || n < 1 || n > REC_MAX_WORKERS))
+	if (r && (!r->run || n < 1 || n > 8))
 		return -EINVAL;
+	n = n == 1 ? 1 : 4 * n < REC_MAX_JOBS ? 4 * n : REC_MAX_JOBS;
 	for (k = 1; k < n; k++)
 		if (!s->work[k].win && work_alloc(s, &s->work[k])) {
 			work_free(&s->work[k]);
 			return -ENOMEM;
 		}
-	/* a band of run_cap runs per job: no band runs out before the frame does */
-	runs = realloc(s->runs, s->run_cap * n * sizeof(*runs));
+	/*
+	 * Bands of 2 run_cap / n runs: a band that holds more than that
+	 * makes the pass run again on one band of run_cap (segment_bands)
+	 */
+	runs = realloc(s->runs, s->run_cap * (n == 1 ? 1 : 2) * sizeof(*runs));
 	if (!runs)
 		return -ENOMEM;
 	s->runs = runs;
-	for (k = n; k < REC_MAX_WORKERS; k++)
+	for (k = n; k < REC_MAX_JOBS; k++)
 		work_free(&s->work[k]);
 	s->n_work = n;
+	s->band_cap = n == 1 ? s->run_cap : 2 * s->run_cap / n;
 	if (r)
 		s->runner = *r;
 	else
@@ -237,6 +246,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	ALLOC(s->comps, s->comp_cap);
 	s->ring_cap = 4096;
 	s->n_work = 1;
+	s->band_cap = s->run_cap;
 	if (work_alloc(s, &s->work[0]))
 		goto err_nomem;
 	rec_xlerp(s);
@@ -285,7 +295,7 @@ void rec_session_free(rec_session *s)
 	rec_label_free(s);
 	free(s->tile_bg);
 	free(s->tile_sig);
-	for (k = 0; k < REC_MAX_WORKERS; k++)
+	for (k = 0; k < REC_MAX_JOBS; k++)
 		work_free(&s->work[k]);
 	free(s->samp);
 	free(s->thr_rows);

@@ -5,7 +5,11 @@
  * whole reconstruction. Prints a table. Run through tests/bench/detect.sh.
  *
  *   detect_bench --dots D.png --ambient A.png [--truth truth.tsv]
- *                [--calib calib.yml] [--reps N]
+ *                [--calib calib.yml] [--reps N] [--threads N]
+ *
+ * With a calibration, the whole scan runs on one thread (CPU and wall
+ * time) and, alternately in the same loop, on a pool of --threads
+ * (default one per core; wall time, and the CPU time of all threads).
  */
 #include <errno.h>
 #include <math.h>
@@ -17,6 +21,7 @@
 #include "calib/calib.h"
 #include "cv/cv.h"
 #include "reconstruct/reconstruct.h"
+#include "station/pool.h"
 #include "tests/reconstruct/truth.h"
 
 /*
@@ -28,6 +33,15 @@ static double now_ms(void)
 	struct timespec ts;
 
 	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/* Wall time, ms: what the technician waits (the parallel runs' figure). */
+static double wall_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
@@ -97,6 +111,7 @@ int main(int argc, char **argv)
 	const char *dots_path = NULL, *amb_path = NULL, *truth_path = NULL;
 	const char *calib_path = NULL;
 	int reps = 15, i, ret;
+	unsigned threads = 0;
 	char err[512] = "";
 	cvw_image dots = { 0 }, amb = { 0 }, diff = { 0 };
 	truth_dot *truth = NULL;
@@ -104,6 +119,9 @@ int main(int argc, char **argv)
 	rec_session *s = NULL;
 	rec_result res;
 	double *t_ours, *t_blob, *t_diff, *t_full = NULL, *uv;
+	double *w_full, *t_par, *w_par;
+	rec_session *sp = NULL;
+	st_pool *pool = NULL;
 	cvw_blob *blobs;
 	cvw_blob_params bp;
 	size_t n_blobs = 0, cap = 200000;
@@ -119,6 +137,8 @@ int main(int argc, char **argv)
 			truth_path = argv[++i];
 		else if (!strcmp(argv[i], "--calib") && i + 1 < argc)
 			calib_path = argv[++i];
+		else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+			threads = (unsigned)atoi(argv[++i]);
 		else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
 			reps = atoi(argv[++i]);
 		else {
@@ -145,9 +165,13 @@ int main(int argc, char **argv)
 	t_blob = calloc((size_t)reps, sizeof(double));
 	t_diff = calloc((size_t)reps, sizeof(double));
 	t_full = calloc((size_t)reps, sizeof(double));
+	w_full = calloc((size_t)reps, sizeof(double));
+	t_par = calloc((size_t)reps, sizeof(double));
+	w_par = calloc((size_t)reps, sizeof(double));
 	blobs = calloc(cap, sizeof(*blobs));
 	uv = calloc(2 * cap, sizeof(double));
-	if (!t_ours || !t_blob || !t_diff || !t_full || !blobs || !uv)
+	if (!t_ours || !t_blob || !t_diff || !t_full || !w_full || !t_par ||
+	    !w_par || !blobs || !uv)
 		return 1;
 
 	/* ours: detection only */
@@ -269,27 +293,61 @@ int main(int argc, char **argv)
 		ret = rec_session_new(&st, dots.width, dots.height,
 				      2 * (size_t)st.projector.rows * st.projector.cols + 4096,
 				      NULL, &s, err, sizeof(err));
+		if (!ret)
+			ret = rec_session_new(&st, dots.width, dots.height,
+					      2 * (size_t)st.projector.rows * st.projector.cols + 4096,
+					      NULL, &sp, err, sizeof(err));
 		if (ret) {
 			fprintf(stderr, "detect_bench: %s\n", err);
 			return 1;
 		}
+		if (st_pool_new(threads, &pool)) {
+			fprintf(stderr, "detect_bench: no thread pool\n");
+			return 1;
+		}
+		{
+			rec_runner r = st_pool_runner(pool);
+
+			if (rec_session_set_runner(sp, &r)) {
+				fprintf(stderr, "detect_bench: set_runner failed\n");
+				return 1;
+			}
+		}
+		/* one thread and the pool alternately: both see the same neighbours */
 		for (i = 0; i < reps; i++) {
-			double t0 = now_ms();
+			double t0 = now_ms(), w0 = wall_ms();
 
 			ret = rec_session_run(s, &dots, &amb, &res, err, sizeof(err));
 			t_full[i] = now_ms() - t0;
+			w_full[i] = wall_ms() - w0;
+			if (!ret) {
+				t0 = now_ms();
+				w0 = wall_ms();
+				ret = rec_session_run(sp, &dots, &amb, &res, err, sizeof(err));
+				t_par[i] = now_ms() - t0;
+				w_par[i] = wall_ms() - w0;
+			}
 			if (ret) {
 				fprintf(stderr, "detect_bench: %s\n", err);
 				return 1;
 			}
 		}
-		printf("\n# frames to points (detect, label, triangulate, segment), CPU ms, median and best of %d runs\n",
+		printf("\n# frames to points (detect, label, triangulate, segment), ms, median and best of %d runs\n",
 		       reps);
+		printf("%-34s %10s %8s %10s %8s\n", "", "wall ms", "best", "CPU ms", "best");
 		{
-			double mf = median(t_full, reps); /* sorts t_full */
+			char what[64];
+			double mw = median(w_full, reps), mf = median(t_full, reps);
 
-			printf("%-34s %10.2f %8.2f  (%zu dots -> %zu points)\n",
-			       "ours, whole scan", mf, t_full[0], res.n_dots, res.n_points);
+			printf("%-34s %10.2f %8.2f %10.2f %8.2f  (%zu dots -> %zu points)\n",
+			       "ours, whole scan, 1 thread", mw, w_full[0], mf, t_full[0],
+			       res.n_dots, res.n_points);
+			mw = median(w_par, reps);
+			mf = median(t_par, reps);
+			snprintf(what, sizeof(what), "ours, whole scan, %u threads",
+				 st_pool_size(pool));
+			printf("%-34s %10.2f %8.2f %10.2f %8.2f  (CPU time of all threads)\n",
+			       what, mw, w_par[0], mf, t_par[0]);
 		}
 		if (truth) {
 			truth_score sc;
@@ -300,6 +358,8 @@ int main(int argc, char **argv)
 			       "", sc.n_mislabel, sc.rms_3d, sc.n_subject_points);
 		}
 		rec_session_free(s);
+		rec_session_free(sp);
+		st_pool_free(pool);
 		calib_station_free(&st);
 	}
 	(void)have_calib;
@@ -311,6 +371,9 @@ int main(int argc, char **argv)
 	free(t_blob);
 	free(t_diff);
 	free(t_full);
+	free(w_full);
+	free(t_par);
+	free(w_par);
 	free(blobs);
 	free(uv);
 	return 0;

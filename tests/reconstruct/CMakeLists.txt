@@ -49,7 +49,7 @@ endforeach()
 
 # The detection benchmark's driver (tests/bench/detect.sh runs it; not a test).
 add_executable(detect_bench ${STATION_SOURCE_DIR}/tests/bench/detect_bench.c truth.c)
-target_link_libraries(detect_bench PRIVATE reconstruct calib stcv m)
+target_link_libraries(detect_bench PRIVATE stationlib reconstruct calib stcv m)
 
 # The parallel passes give the serial result bit for bit (8- and 16-bit scans).
 add_executable(test_rec_parallel test_parallel.c)

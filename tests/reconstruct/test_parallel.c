@@ -5,7 +5,9 @@
  *     (no job may depend on another having run first);
  *   - the station's thread pool with 2, 3 and 8 threads (the seams of the
  *     threshold bands fall at different rows, through dots);
- * and a session can go back to serial. Also the runner's bad arguments.
+ * and a session can go back to serial. Also the runner's bad arguments,
+ * and a frame whose above-threshold runs crowd into one band (more than
+ * its share of the run capacity: the pass runs again as one band).
  *
  *   test_rec_parallel CALIB.yml SCAN_DIR
  */
@@ -118,6 +120,45 @@ static void reverse_run(void *ctx, rec_job_fn job, void *arg, unsigned n)
 		job(arg, n);
 }
 
+/*
+ * 1920 x 1200 with 36,000 isolated bright pixels in its top 150 rows: a
+ * session with room for 1,000 dots has 72,000 runs in all, a band of 8 a
+ * quarter of that. Detection must count the same blobs as serially.
+ */
+static int crowded_band(void)
+{
+	cvw_image img = { 0 };
+	rec_session *a = NULL, *b = NULL;
+	rec_runner rr = { reverse_run, NULL, 2 };
+	rec_result ra, rb;
+	char err[512] = "";
+	int x, y, ret_a, ret_b;
+
+	CHECK(!cvw_image_new(1920, 1200, 8, &img), "image");
+	for (y = 0; y < 150; y += 2)
+		for (x = 0; x < 1920; x += 4)
+			((unsigned char *)img.data)[(size_t)y * img.stride + x] = 200;
+	CHECK(!rec_session_new(NULL, 1920, 1200, 1000, NULL, &a, err, sizeof(err)),
+	      "%s", err);
+	CHECK(!rec_session_new(NULL, 1920, 1200, 1000, NULL, &b, err, sizeof(err)),
+	      "%s", err);
+	CHECK(!rec_session_set_runner(b, &rr), "set_runner");
+	ret_a = rec_detect(a, &img, NULL, &ra, err, sizeof(err));
+	ret_b = rec_detect(b, &img, NULL, &rb, err, sizeof(err));
+	CHECK(ret_a == 0 && ret_b == 0, "detection: %d serially, %d in bands: %s",
+	      ret_a, ret_b, err);
+	CHECK(ra.summary.n_blobs == 36000 && rb.summary.n_blobs == 36000 &&
+		      ra.summary.n_rej_small == rb.summary.n_rej_small &&
+		      ra.n_dots == rb.n_dots,
+	      "blobs %zu serially, %zu in bands (36000 expected); dots %zu, %zu",
+	      ra.summary.n_blobs, rb.summary.n_blobs, ra.n_dots, rb.n_dots);
+	printf("crowded band: %zu blobs in bands as serially\n", rb.summary.n_blobs);
+	rec_session_free(a);
+	rec_session_free(b);
+	cvw_image_release(&img);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	static const unsigned pools[] = { 2, 3, 8 };
@@ -135,6 +176,8 @@ int main(int argc, char **argv)
 		fprintf(stderr, "usage: test_rec_parallel CALIB.yml SCAN_DIR\n");
 		return 2;
 	}
+	if (crowded_band())
+		return 1;
 	CHECK(!calib_station_load(argv[1], &st, err, sizeof(err)), "%s", err);
 	snprintf(path, sizeof(path), "%s/dots.png", argv[2]);
 	CHECK(!cvw_image_read(path, &dots, err, sizeof(err)), "%s", err);
@@ -164,7 +207,7 @@ int main(int argc, char **argv)
 
 		CHECK(!rec_session_set_runner(s, &rr), "set_runner");
 		ret = rec_session_run(s, &dots, &amb, &r, err, sizeof(err));
-		snprintf(what, sizeof(what), "%u jobs in reverse order", rr.n_workers);
+		snprintf(what, sizeof(what), "%u workers, jobs in reverse order", rr.n_workers);
 		CHECK(!take(&other, ret, &r), "out of memory");
 		if (same(&serial, &other, what))
 			return 1;
