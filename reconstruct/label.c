@@ -186,16 +186,25 @@ static int predict(const rec_session *s, size_t l, double z, double uv[2])
 	return calib_camera_project(&s->st->camera, x, uv);
 }
 
-/* The camera ray of dot i (camera frame), computed when first needed. */
+/*
+ * The camera ray of dot i (camera frame: from the origin through the
+ * undistorted pixel, unit direction), computed when first needed.
+ */
 static const double *cam_ray(rec_session *s, size_t i)
 {
 	if (!s->cray_ok[i]) {
-		const calib_station *st = s->st;
-		double uv[2] = { s->dots[i].u, s->dots[i].v }, o[3], d[3];
+		const double *K = s->st->camera.K;
+		double uv[2] = { s->dots[i].u, s->dots[i].v }, *q = s->cray + 6 * i;
+		double y, x, n;
 
-		calib_camera_undistort(&st->camera, uv, 1, uv);
-		calib_camera_ray(st, uv[0], uv[1], o, d);
-		ray_to_camera(st, o, d, s->cray + 6 * i);
+		calib_camera_undistort(&s->st->camera, uv, 1, uv);
+		y = (uv[1] - K[5]) / K[4];
+		x = (uv[0] - K[2] - K[1] * y) / K[0];
+		n = sqrt(x * x + y * y + 1);
+		q[0] = q[1] = q[2] = 0;
+		q[3] = x / n;
+		q[4] = y / n;
+		q[5] = 1 / n;
 		s->cray_ok[i] = 1;
 	}
 	return s->cray + 6 * i;
