@@ -160,6 +160,8 @@ struct rec_session {
 	uint32_t *queue;      /* dot_cap */
 	struct rec_cand *cand;  /* dot_cap x REC_MAX_CAND */
 	uint8_t *n_cand;      /* dot_cap */
+	int32_t *hyp_label;   /* dot_cap: the label best_hypothesis last weighed, -1 */
+	uint8_t *hyp_ok;      /* dot_cap: its verdict */
 	double *miss_region;  /* blocks of 8 x 8 labels: regional miss level */
 	size_t marker_dot;    /* the marker's dot (for the jobs) */
 

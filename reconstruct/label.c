@@ -78,13 +78,15 @@ int rec_label_alloc(rec_session *s)
 	s->dot_xyz = calloc(cap * 3, sizeof(*s->dot_xyz));
 	s->queue = calloc(cap, sizeof(*s->queue));
 	s->cand = calloc(cap * REC_MAX_CAND, sizeof(*s->cand));
+	s->hyp_label = calloc(cap, sizeof(*s->hyp_label));
+	s->hyp_ok = calloc(cap, sizeof(*s->hyp_ok));
 	s->n_cand = calloc(cap, 1);
 	s->miss_region = calloc((size_t)((s->rows + 7) / 8 + 1) * ((s->cols + 7) / 8 + 1),
 				sizeof(*s->miss_region));
 	if (!s->pray || !s->pray_ok || !s->pray_c || !s->pray_c_ok ||
 	    !s->label_dot || !s->label_depth ||
 	    !s->cray || !s->cray_ok || !s->comp_of || !s->dot_depth || !s->dot_miss ||
-	    !s->dot_xyz || !s->queue || !s->cand || !s->n_cand || !s->miss_region)
+	    !s->dot_xyz || !s->queue || !s->cand || !s->hyp_label || !s->hyp_ok || !s->n_cand || !s->miss_region)
 		return -ENOMEM;
 	/*
 	 * The ray table where it is valid, if the calibration found it better
@@ -139,6 +141,8 @@ void rec_label_free(rec_session *s)
 	free(s->dot_xyz);
 	free(s->queue);
 	free(s->cand);
+	free(s->hyp_label);
+	free(s->hyp_ok);
 	free(s->n_cand);
 	free(s->miss_region);
 }
@@ -264,6 +268,7 @@ static void camera_rays(rec_session *s)
 	for (i = 0; i < s->n_dots; i++) {
 		s->cray_ok[i] = 0;
 		s->n_cand[i] = CAND_LAZY;
+		s->hyp_label[i] = -1;
 	}
 }
 
@@ -540,7 +545,7 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
  * Does dot j as label l beat every other candidate of j on lattice
  * support? 1 yes, 0 no (ambiguous).
  */
-static int best_hypothesis(rec_session *s, int32_t j, int32_t l)
+static int hypothesis_weigh(rec_session *s, int32_t j, int32_t l)
 {
 	const struct rec_cand *c = s->cand + (size_t)j * REC_MAX_CAND;
 	struct rec_cand me;
@@ -561,6 +566,20 @@ static int best_hypothesis(rec_session *s, int32_t j, int32_t l)
 			return 0;
 	}
 	return 1;
+}
+
+/*
+ * best_hypothesis, kept per dot for its last label: the verdict needs no
+ * labels (lattice_support), so asking again (the growth's later passes,
+ * the final check) gives the same answer.
+ */
+static int best_hypothesis(rec_session *s, int32_t j, int32_t l)
+{
+	if (s->hyp_label[j] != l) {
+		s->hyp_ok[j] = (uint8_t)hypothesis_weigh(s, j, l);
+		s->hyp_label[j] = l;
+	}
+	return s->hyp_ok[j];
 }
 
 static void assign(rec_session *s, size_t i, size_t l, double depth)
