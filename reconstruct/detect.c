@@ -1512,6 +1512,33 @@ static void drop_merged(rec_session *s)
 	}
 }
 
+#define WIDTH_SAMPLE 101 /* dots whose own widths give the frame's */
+
+/*
+ * Job k of the frame's dot width: its share of the sample of
+ * WIDTH_SAMPLE dots, each with its adaptive width into tmp[k] (NaN for
+ * a group's member or a dot that does not converge).
+ */
+static void width_job(void *arg, unsigned job)
+{
+	rec_session *s = arg;
+	const size_t n = s->n_dots, n_s = n < WIDTH_SAMPLE ? n : WIDTH_SAMPLE;
+	const size_t k0 = job * n_s / s->n_work, k1 = (job + 1) * n_s / s->n_work;
+	size_t k;
+
+	for (k = k0; k < k1; k++) {
+		rec_dot t = s->dots[k * n / n_s];
+		float bg = NAN;
+
+		s->tmp[k] = NAN;
+		if (s->dot_group[k * n / n_s] >= 0)
+			continue;
+		if (!refine(s, &s->work[job], s->fd, s->fa, t.u, t.v, t.sigma, 0,
+			    &bg, NULL, 0, NULL, &t))
+			s->tmp[k] = (float)t.sigma;
+	}
+}
+
 enum { CENTROID_OK, CENTROID_FAINT, CENTROID_SHAPE };
 
 /*
@@ -1727,19 +1754,14 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	}
 	n = s->n_dots;
 	/* the frame's dot width: adaptive centroids on a sample of the dots */
+	s->n_dots = n;
+	rec_parallel(s, width_job, s->n_work);
 	{
-		size_t n_s = n < 101 ? n : 101, k, m = 0;
+		size_t n_s = n < WIDTH_SAMPLE ? n : WIDTH_SAMPLE, k, m = 0;
 
-		for (k = 0; k < n_s; k++) {
-			rec_dot t = s->dots[k * n / n_s];
-			float bg = NAN;
-
-			if (s->dot_group[k * n / n_s] >= 0)
-				continue;
-			if (!refine(s, &s->work[0], d, a, t.u, t.v, t.sigma, 0,
-				    &bg, NULL, 0, NULL, &t))
-				s->tmp[m++] = (float)t.sigma;
-		}
+		for (k = 0; k < n_s; k++)
+			if (!isnan(s->tmp[k]))
+				s->tmp[m++] = s->tmp[k];
 		s->sum.dot_sigma = m ? rec_select(s->tmp, m, m / 2) : 1.0;
 	}
 	/*
