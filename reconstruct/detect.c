@@ -751,42 +751,56 @@ static size_t components(rec_session *s, int *overflow)
 }
 
 /*
- * w[k] = exp(-(t0 + k)^2 * inv) for k < n by the recurrence of a sampled
- * Gaussian (two exp() per row instead of n; c = exp(-2 inv) is the
- * caller's), restarted at the peak so that no factor underflows on the
- * way.
+ * e^x in four lanes for x <= 0 (below -87, e^-87 ~ 1.6e-38: nothing, as
+ * a weight): 2^n p(r), n the nearest integer to x / ln 2, r = x - n ln 2
+ * in two parts (Cody and Waite), p Cephes' polynomial for expf; relative
+ * error about 2e-7, far below what the weights of a centroid need.
  */
-static void gauss_row(double t0, double inv, double c, int n, double *w)
+static inline rec_v4f v4_exp(rec_v4f x)
 {
-	int k, kc = rec_iround(-t0);
+	const rec_v4f lo = { -87.f, -87.f, -87.f, -87.f };
+	const rec_v4i small = x < lo;
+	rec_v4f r, z, p, nf;
+	rec_v4i n;
 
-	if (kc < 0)
-		kc = 0;
-	if (kc > n - 1)
-		kc = n - 1;
-	{
-		double t = t0 + kc, g = exp(-t * t * inv);
-		double r = exp(-(2 * t + 1) * inv), q;
+	x = (rec_v4f)(((rec_v4i)lo & small) | ((rec_v4i)x & ~small));
+	/* x / ln 2 - 1/2 truncated towards 0: the nearest integer (x <= 0) */
+	n = __builtin_convertvector(x * 1.44269504088896341f - 0.5f, rec_v4i);
+	nf = __builtin_convertvector(n, rec_v4f);
+	r = x - nf * 0.693359375f;
+	r = r - nf * -2.12194440e-4f;
+	z = r * r;
+	p = 1.9875691500e-4f * r + 1.3981999507e-3f;
+	p = p * r + 8.3334519073e-3f;
+	p = p * r + 4.1665795894e-2f;
+	p = p * r + 1.6666665459e-1f;
+	p = p * r + 5.0000001201e-1f;
+	p = p * z + r + 1.0f;
+	return p * (rec_v4f)((n + 127) << 23);
+}
 
-		/* upwards from kc: g(k+1) = g(k) r(k), r(k+1) = r(k) c */
-		w[kc] = g;
-		for (k = kc + 1, q = r; k < n; k++) {
-			g *= q;
-			q *= c;
-			w[k] = g;
-		}
-		/*
-		 * downwards: g(k-1) = g(k) d(k), d(k) = exp((2 t(k) - 1) inv)
-		 * = c / r(k), d(k-1) = d(k) c
-		 */
-		g = w[kc];
-		q = c / r;
-		for (k = kc - 1; k >= 0; k--) {
-			g *= q;
-			q *= c;
-			w[k] = g;
-		}
+/*
+ * w[k] = exp(-(t0 + k)^2 inv) for k < n, and 0 for n <= k < 4 nv (the
+ * lanes past the window): a sampled Gaussian, four weights at a time.
+ */
+static inline void gauss_row(float t0, float inv, int n, int nv, float *w)
+{
+	rec_v4f k = { 0, 1, 2, 3 };
+	int j;
+
+	for (j = 0; j < nv; j++, k += 4) {
+		const rec_v4f t = t0 + k;
+		const rec_v4i in = k < (float)n;
+		rec_v4f g = v4_exp(-(t * t) * inv);
+
+		g = (rec_v4f)((rec_v4i)g & in);
+		memcpy(w + 4 * j, &g, sizeof(g));
 	}
+}
+
+static inline float v4_sum(rec_v4f v)
+{
+	return (v[0] + v[1]) + (v[2] + v[3]);
 }
 
 /*
@@ -1001,7 +1015,7 @@ static size_t ring_samples(const rec_session *s, struct rec_work *w,
  * in registers.
  */
 static inline __attribute__((always_inline)) void
-moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
+moment_cols(const float *win, int W, const int nv, const float *wy, float y0,
 	    float *c0, float *c1, float *c2)
 {
 	rec_v4f A0[WIN_STRIDE(REC_WIN_MAX) / 4], A1[WIN_STRIDE(REC_WIN_MAX) / 4];
@@ -1012,15 +1026,15 @@ moment_cols(const float *win, int W, const int nv, const double *wy, double y0,
 		A0[k] = A1[k] = A2[k] = (rec_v4f){ 0, 0, 0, 0 };
 	for (y = 0; y < W; y++) {
 		const float *row = win + (size_t)y * 4 * nv;
-		const double dy = y + y0;
+		const float dy = (float)y + y0;
 		float f0, f1, f2;
 		rec_v4f w0, w1, w2;
 
-		if (wy[y] < 1e-6)
+		if (wy[y] < 1e-6f)
 			continue;
-		f0 = (float)wy[y];
-		f1 = (float)(wy[y] * dy);
-		f2 = (float)(wy[y] * dy * dy);
+		f0 = wy[y];
+		f1 = wy[y] * dy;
+		f2 = wy[y] * dy * dy;
 		w0 = (rec_v4f){ f0, f0, f0, f0 };
 		w1 = (rec_v4f){ f1, f1, f1, f1 };
 		w2 = (rec_v4f){ f2, f2, f2, f2 };
@@ -1052,7 +1066,8 @@ static int refine(const rec_session *s, struct rec_work *w,
 		  rec_dot *dot)
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
-	double S0 = 0, b, wx[REC_WIN_MAX], wy[REC_WIN_MAX], inv = 0, ce = 0;
+	double S0 = 0, b;
+	float wx[WIN_STRIDE(REC_WIN_MAX)], wy[WIN_STRIDE(REC_WIN_MAX)], inv = 0;
 	int it, R, W, cx = rec_iround(u0), cy = rec_iround(v0);
 
 	if (sig0 > 6)
@@ -1077,17 +1092,17 @@ static int refine(const rec_session *s, struct rec_work *w,
 		double S1x = 0, S1y = 0, Sxx = 0, Syy = 0;
 		double M, du, dv;
 		const int WS = WIN_STRIDE(W), nv = WS / 4;
+		const float x0 = (float)(cx - R - u), y0 = (float)(cy - R - v);
 		float c0[WIN_STRIDE(REC_WIN_MAX)], c1[WIN_STRIDE(REC_WIN_MAX)];
 		float c2[WIN_STRIDE(REC_WIN_MAX)];
-		int x;
+		rec_v4f s0 = { 0, 0, 0, 0 }, s1x = s0, sxx = s0, s1y = s0, syy = s0;
+		rec_v4f dx = x0 + (rec_v4f){ 0, 1, 2, 3 };
+		int j;
 
-		if (it == 0 || fixed_sw <= 0) {
-			/* the weight's width changes only when it adapts */
-			inv = 1.0 / (2 * sw * sw);
-			ce = exp(-2 * inv);
-		}
-		gauss_row(cx - R - u, inv, ce, W, wx);
-		gauss_row(cy - R - v, inv, ce, W, wy);
+		if (it == 0 || fixed_sw <= 0)
+			inv = (float)(1.0 / (2 * sw * sw)); /* changes only when it adapts */
+		gauss_row(x0, inv, W, nv, wx);
+		gauss_row(y0, inv, W, nv, wy);
 		/*
 		 * The weighted moments, separably: the window's columns
 		 * weighted by wy, wy dy and wy dy^2 (4 columns at a time; the
@@ -1095,21 +1110,31 @@ static int refine(const rec_session *s, struct rec_work *w,
 		 * columns weighted by wx, wx dx, wx dx^2.
 		 */
 		if (nv == 3)
-			moment_cols(w->win, W, 3, wy, cy - R - v, c0, c1, c2);
+			moment_cols(w->win, W, 3, wy, y0, c0, c1, c2);
 		else if (nv == 4)
-			moment_cols(w->win, W, 4, wy, cy - R - v, c0, c1, c2);
+			moment_cols(w->win, W, 4, wy, y0, c0, c1, c2);
 		else
-			moment_cols(w->win, W, nv, wy, cy - R - v, c0, c1, c2);
-		S0 = 0;
-		for (x = 0; x < W; x++) {
-			double dx = cx - R + x - u, t = wx[x] * c0[x];
+			moment_cols(w->win, W, nv, wy, y0, c0, c1, c2);
+		/* wx is 0 past the window: the lanes there add nothing */
+		for (j = 0; j < nv; j++, dx += 4) {
+			rec_v4f vw, v0, v1, v2, t;
 
-			S0 += t;
-			S1x += t * dx;
-			Sxx += t * dx * dx;
-			S1y += wx[x] * c1[x];
-			Syy += wx[x] * c2[x];
+			memcpy(&vw, wx + 4 * j, sizeof(vw));
+			memcpy(&v0, c0 + 4 * j, sizeof(v0));
+			memcpy(&v1, c1 + 4 * j, sizeof(v1));
+			memcpy(&v2, c2 + 4 * j, sizeof(v2));
+			t = vw * v0;
+			s0 += t;
+			s1x += t * dx;
+			sxx += t * dx * dx;
+			s1y += vw * v1;
+			syy += vw * v2;
 		}
+		S0 = v4_sum(s0);
+		S1x = v4_sum(s1x);
+		Sxx = v4_sum(sxx);
+		S1y = v4_sum(s1y);
+		Syy = v4_sum(syy);
 		if (S0 <= 0)
 			return -1;
 		/* second moment of the product Gaussian -> the dot's width */
