@@ -246,6 +246,7 @@ int main(int argc, char **argv)
 	drop(&other);
 	drop(&serial);
 	rec_session_free(s);
+	calib_station_free(&st);
 	cvw_image_release(&dots);
 	cvw_image_release(&amb);
 	return 0;
