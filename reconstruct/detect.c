@@ -683,70 +683,126 @@ static int segment_bands(rec_session *s, char *err, size_t err_len)
 	return 0;
 }
 
+/* Run r added to component c's statistics. */
+static inline void comp_add(struct rec_comp *c, const struct rec_run *r)
+{
+	if (r->x0 < c->xmin)
+		c->xmin = r->x0;
+	if (r->x1 > c->xmax)
+		c->xmax = r->x1;
+	if (r->y > c->ymax)
+		c->ymax = r->y;
+	c->area += r->x1 - r->x0 + 1;
+	if (r->peak > c->peak) {
+		c->peak = r->peak;
+		c->px = r->px;
+		c->py = r->y;
+	}
+	c->sum += r->sum;
+	c->sx += r->sx;
+	c->sy += r->sum * r->y;
+	c->sxx += r->sxx;
+	c->syy += r->sum * r->y * r->y;
+	c->sxy += r->sx * r->y;
+}
+
 /*
- * The runs of every band in order: i over [run0, run0 + n_runs) of band
- * b, for b < n_work.
+ * The components, in three passes over the bands (each band's runs one
+ * job) so that no job writes what another reads:
+ *   roots: each run's root (run_aux), the band's number of roots;
+ *   start: the band's components numbered from its comp0 in run order,
+ *          each started at its root (whose parent becomes -1 - index);
+ *   sums:  each run added to its component if the root is in the band;
+ *          the others (components reaching down from a band above) are
+ *          listed and added afterwards, in band and run order.
+ * So every component gets its runs in run order, as in one pass: the
+ * sums are the same bit for bit however many bands there are.
  */
-#define FOR_EACH_RUN(s, b, i)                                                  \
-	for ((b) = 0; (b) < (s)->n_work; (b)++)                                 \
-		for ((i) = (s)->work[b].run0;                                    \
-		     (i) < (s)->work[b].run0 + (s)->work[b].n_runs; (i)++)
+static void comp_roots_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	struct rec_work *wk = &s->work[k];
+	size_t i, n = 0;
+
+	for (i = wk->run0; i < wk->run0 + wk->n_runs; i++) {
+		int32_t j = (int32_t)i;
+
+		while (s->runs[j].parent != j)
+			j = s->runs[j].parent;
+		s->run_aux[i] = j;
+		n += j == (int32_t)i;
+	}
+	wk->n_roots = n;
+}
+
+static void comp_start_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	const struct rec_work *wk = &s->work[k];
+	size_t i, n = wk->comp0;
+
+	for (i = wk->run0; i < wk->run0 + wk->n_runs; i++) {
+		struct rec_run *r = &s->runs[i];
+		struct rec_comp *c = &s->comps[n];
+
+		if (s->run_aux[i] != (int32_t)i)
+			continue;
+		memset(c, 0, sizeof(*c));
+		c->xmin = r->x0;
+		c->xmax = r->x1;
+		c->ymin = r->y;
+		c->ymax = r->y;
+		c->peak = -1e30f;
+		r->parent = -(int32_t)n - 1; /* the root marks its component */
+		n++;
+	}
+}
+
+static void comp_sum_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	struct rec_work *wk = &s->work[k];
+	size_t i, m = 0;
+
+	for (i = wk->run0; i < wk->run0 + wk->n_runs; i++) {
+		const int32_t root = s->run_aux[i];
+		const int32_t c = -s->runs[root].parent - 1;
+
+		if ((size_t)root >= wk->run0) {
+			comp_add(&s->comps[c], &s->runs[i]);
+		} else {
+			/* not a root: its parent is free to carry the component */
+			s->runs[i].parent = -c - 1;
+			s->run_aux[wk->run0 + m++] = (int32_t)i;
+		}
+	}
+	wk->n_foreign = m;
+}
 
 /* Components: resolve roots, accumulate statistics. */
 static size_t components(rec_session *s, int *overflow)
 {
-	size_t i, n = 0;
+	size_t n = 0, m;
 	unsigned b;
 
 	*overflow = 0;
-	FOR_EACH_RUN(s, b, i) {
-		struct rec_run *r = &s->runs[i];
-
-		if (r->parent == (int32_t)i) {
-			if (n >= s->comp_cap) {
-				*overflow = 1;
-				return n;
-			}
-			memset(&s->comps[n], 0, sizeof(s->comps[n]));
-			s->comps[n].xmin = r->x0;
-			s->comps[n].xmax = r->x1;
-			s->comps[n].ymin = r->y;
-			s->comps[n].ymax = r->y;
-			s->comps[n].peak = -1e30f;
-			r->parent = -(int32_t)n - 1; /* root marks its component */
-			n++;
-		} else {
-			int32_t root = r->parent;
-
-			/* parents point to lower indices, already resolved */
-			while (root >= 0)
-				root = s->runs[root].parent;
-			r->parent = root;
-		}
+	rec_parallel(s, comp_roots_job, s->n_work);
+	for (b = 0; b < s->n_work; b++) {
+		s->work[b].comp0 = n;
+		n += s->work[b].n_roots;
 	}
-	FOR_EACH_RUN(s, b, i) {
-		const struct rec_run *r = &s->runs[i];
-		struct rec_comp *c = &s->comps[-r->parent - 1];
-
-		if (r->x0 < c->xmin)
-			c->xmin = r->x0;
-		if (r->x1 > c->xmax)
-			c->xmax = r->x1;
-		if (r->y > c->ymax)
-			c->ymax = r->y;
-		c->area += r->x1 - r->x0 + 1;
-		if (r->peak > c->peak) {
-			c->peak = r->peak;
-			c->px = r->px;
-			c->py = r->y;
-		}
-		c->sum += r->sum;
-		c->sx += r->sx;
-		c->sy += r->sum * r->y;
-		c->sxx += r->sxx;
-		c->syy += r->sum * r->y * r->y;
-		c->sxy += r->sx * r->y;
+	if (n > s->comp_cap) {
+		*overflow = 1;
+		return s->comp_cap;
 	}
+	rec_parallel(s, comp_start_job, s->n_work);
+	rec_parallel(s, comp_sum_job, s->n_work);
+	for (b = 1; b < s->n_work; b++)
+		for (m = 0; m < s->work[b].n_foreign; m++) {
+			const struct rec_run *r = &s->runs[s->run_aux[s->work[b].run0 + m]];
+
+			comp_add(&s->comps[-r->parent - 1], r);
+		}
 	return n;
 }
 

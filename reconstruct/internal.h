@@ -88,6 +88,8 @@ struct rec_work {
 	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	size_t run0, n_runs;  /* the band's runs: runs[run0, run0 + n_runs) */
 	size_t run_room;      /* the most the band may hold */
+	size_t n_roots, comp0; /* its components: how many, the first's index */
+	size_t n_foreign;     /* its runs of components rooted above it */
 	int y0, y1;           /* the band's rows */
 	int full;             /* the band ran out of room for runs */
 	float *ring;          /* ring_cap floats: ring medians, other medians */
@@ -122,6 +124,7 @@ struct rec_session {
 	struct rec_run *runs; /* n_work bands of band_cap each */
 	size_t run_cap, n_runs; /* run_cap: the frame's most */
 	size_t band_cap;
+	int32_t *run_aux;     /* per run: its root, then a band's list (components) */
 	struct rec_comp *comps;
 	size_t comp_cap;
 	size_t ring_cap;

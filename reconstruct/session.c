@@ -141,6 +141,7 @@ int rec_session_set_runner(rec_session *s, const rec_runner *r)
 	 */
 	unsigned n = r ? r->n_workers : 1, k;
 	struct rec_run *runs;
+	int32_t *aux;
 
 	if (r && (!r->run || n < 1 || n > 8))
 		return -EINVAL;
@@ -158,6 +159,10 @@ int rec_session_set_runner(rec_session *s, const rec_runner *r)
 	if (!runs)
 		return -ENOMEM;
 	s->runs = runs;
+	aux = realloc(s->run_aux, s->run_cap * (n == 1 ? 1 : 2) * sizeof(*aux));
+	if (!aux)
+		return -ENOMEM;
+	s->run_aux = aux;
 	for (k = n; k < REC_MAX_JOBS; k++)
 		work_free(&s->work[k]);
 	s->n_work = n;
@@ -242,6 +247,7 @@ int rec_session_new(const calib_station *st, int width, int height,
 	if (s->run_cap < 16 * dot_cap)
 		s->run_cap = 16 * dot_cap;
 	ALLOC(s->runs, s->run_cap);
+	ALLOC(s->run_aux, s->run_cap);
 	s->comp_cap = s->run_cap;
 	ALLOC(s->comps, s->comp_cap);
 	s->ring_cap = 4096;
@@ -305,6 +311,7 @@ void rec_session_free(rec_session *s)
 	free(s->xl_f);
 	free(s->zero_row);
 	free(s->runs);
+	free(s->run_aux);
 	free(s->comps);
 	free(s->tmp);
 	free(s->dot_bg);
