@@ -1620,6 +1620,68 @@ static void width_job(void *arg, unsigned job)
 	}
 }
 
+/*
+ * Job k of the first pass over the components: each one's verdict
+ * (enum comp_verdict) and, for those that may be dots, the rough
+ * centroid of its thresholded moments, the elongation of their axes and
+ * a first width. Splitting a blob into its peaks is left to the caller.
+ */
+static void comp_judge_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	const size_t i0 = k * s->n_comps / s->n_work;
+	const size_t i1 = (k + 1) * s->n_comps / s->n_work;
+	size_t i;
+
+	for (i = i0; i < i1; i++) {
+		struct rec_comp *c = &s->comps[i];
+		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0;
+
+		if (c->area < s->o.min_area) {
+			c->verdict = COMP_SMALL;
+			continue;
+		}
+		if (c->area > s->o.max_area) {
+			c->verdict = COMP_LARGE;
+			continue;
+		}
+		if (c->xmin == 0 || c->ymin == 0 || c->xmax == s->w - 1 ||
+		    c->ymax == s->h - 1) {
+			/* cut by the image edge: the centroid would be biased */
+			c->verdict = COMP_SHAPE;
+			continue;
+		}
+		if (c->peak < s->o.peak_sigma * sig_at(s, c->px, c->py) ||
+		    c->sum <= 0) {
+			c->verdict = COMP_FAINT;
+			continue;
+		}
+		u = c->sx / c->sum;
+		v = c->sy / c->sum;
+		vu = c->sxx / c->sum - u * u;
+		vv = c->syy / c->sum - v * v;
+		cuv = c->sxy / c->sum - u * v;
+		tr = vu + vv;
+		det = vu * vv - cuv * cuv;
+		{
+			/* the axes of the second moments (no libm call for the max) */
+			double q = tr * tr / 4 - det;
+
+			q = q > 0 ? sqrt(q) : 0;
+			l1 = tr / 2 + q;
+			l2 = tr / 2 - q;
+		}
+		c->elong = l2 > 1e-6 ? sqrt(l1 / l2) : 1e9;
+		/* truncated moments underestimate the width */
+		sig0 = sqrt(tr / 2) * 1.3;
+		c->u = u;
+		c->v = v;
+		c->sig0 = sig0 < 0.7 ? 0.7 : sig0;
+		c->verdict = c->elong > 1.6 || c->area > 2.2 * s->med_area ?
+				     COMP_SPLIT : COMP_DOT;
+	}
+}
+
 enum { CENTROID_OK, CENTROID_FAINT, CENTROID_SHAPE };
 
 /*
@@ -1727,51 +1789,35 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 				s->tmp[k++] = (float)s->comps[i].area;
 		med_area = k ? rec_select(s->tmp, k, k / 2) : 0;
 	}
-	/* first pass: acceptance and a rough centroid */
+	/* first pass: acceptance and a rough centroid (comp_judge), then the dots */
+	s->med_area = med_area;
+	s->n_comps = nc;
+	rec_parallel(s, comp_judge_job, s->n_work);
 	for (i = 0; i < nc; i++) {
 		const struct rec_comp *c = &s->comps[i];
-		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0, elong;
 		double pu[REC_MAX_BLEND], pv[REC_MAX_BLEND], pk[REC_MAX_BLEND];
 		size_t n_split = 1, k;
 		rec_dot *dot;
 
-		if (c->area < s->o.min_area) {
+		switch (c->verdict) {
+		case COMP_SMALL:
 			s->sum.n_rej_small++;
 			continue;
-		}
-		if (c->area > s->o.max_area) {
+		case COMP_LARGE:
 			s->sum.n_rej_large++;
 			continue;
-		}
-		if (c->xmin == 0 || c->ymin == 0 || c->xmax == s->w - 1 ||
-		    c->ymax == s->h - 1) {
-			/* cut by the image edge: the centroid would be biased */
+		case COMP_SHAPE:
 			s->sum.n_rej_shape++;
 			continue;
-		}
-		if (c->peak < s->o.peak_sigma * sig_at(s, c->px, c->py) ||
-		    c->sum <= 0) {
+		case COMP_FAINT:
 			s->sum.n_rej_faint++;
 			continue;
-		}
-		u = c->sx / c->sum;
-		v = c->sy / c->sum;
-		vu = c->sxx / c->sum - u * u;
-		vv = c->syy / c->sum - v * v;
-		cuv = c->sxy / c->sum - u * v;
-		tr = vu + vv;
-		det = vu * vv - cuv * cuv;
-		{
-			/* the axes of the second moments (no libm call for the max) */
-			double q = tr * tr / 4 - det;
-
-			q = q > 0 ? sqrt(q) : 0;
-			l1 = tr / 2 + q;
-			l2 = tr / 2 - q;
-		}
-		elong = l2 > 1e-6 ? sqrt(l1 / l2) : 1e9;
-		if (elong > 1.6 || c->area > 2.2 * med_area)
+		case COMP_SPLIT:
 			n_split = split_peaks(s, d, a, c, pu, pv, pk);
+			break;
+		default:
+			break;
+		}
 		if (n_split > 1 && !s->o.split_touching) {
 			/* touching dots: neither centroid can be trusted */
 			s->sum.n_rej_touching++;
@@ -1802,7 +1848,7 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 			s->n_dots += n_split;
 			continue;
 		}
-		if (elong > s->o.max_elongation) {
+		if (c->elong > s->o.max_elongation) {
 			s->sum.n_rej_shape++;
 			continue;
 		}
@@ -1811,18 +1857,14 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 				 s->dot_cap);
 			return REC_E_CAPACITY;
 		}
-		/* truncated moments underestimate the width */
-		sig0 = sqrt(tr / 2) * 1.3;
-		if (sig0 < 0.7)
-			sig0 = 0.7;
 		dot = &s->dots[s->n_dots];
 		memset(dot, 0, sizeof(*dot));
-		dot->u = u;
-		dot->v = v;
+		dot->u = c->u;
+		dot->v = c->v;
 		dot->area = c->area;
 		dot->peak = c->peak;
 		dot->flux = c->sum;
-		dot->sigma = sig0;
+		dot->sigma = c->sig0;
 		dot->row = dot->col = dot->point = -1;
 		dot->status = REC_DOT_UNLABELLED;
 		s->dot_bg[s->n_dots] = NAN;

@@ -41,6 +41,13 @@ struct rec_run {
 	int32_t px;
 };
 
+/* What the first pass makes of a component. */
+enum comp_verdict {
+	COMP_SMALL, COMP_LARGE, COMP_SHAPE, COMP_FAINT,
+	COMP_DOT,   /* a dot: u, v, sig0 */
+	COMP_SPLIT, /* maybe several dots: split_peaks decides (elong, u, v, sig0) */
+};
+
 /* Statistics of one connected component. */
 struct rec_comp {
 	double sum, sx, sy, sxx, syy, sxy; /* background-subtracted, clipped >= 0 */
@@ -48,6 +55,9 @@ struct rec_comp {
 	int32_t px, py;   /* peak pixel */
 	int32_t area;
 	int32_t xmin, xmax, ymin, ymax;
+	/* the first pass's verdict (enum comp_verdict), rough centre and width */
+	int verdict;
+	double u, v, sig0, elong;
 };
 
 /*
@@ -127,6 +137,8 @@ struct rec_session {
 	int32_t *run_aux;     /* per run: its root, then a band's list (components) */
 	struct rec_comp *comps;
 	size_t comp_cap;
+	size_t n_comps;       /* components of the frame (for the jobs) */
+	double med_area;      /* their median area */
 	size_t ring_cap;
 	float *tmp;           /* dot_cap floats, medians over dots */
 	float *dot_bg;        /* dot_cap: each dot's ring background */
