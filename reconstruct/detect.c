@@ -881,6 +881,46 @@ static void window_load(const rec_session *s, float *win, const cvw_image *d,
 	int x, y;
 	size_t k;
 
+#ifdef __SSE2__
+	if (d->depth == 8 && W <= 16 && cx - R >= 0 && cy - R >= 0 &&
+	    cy + R < s->h && cx - R + 16 <= s->w) {
+		/*
+		 * The usual window, inside the image, of an 8-bit frame: each
+		 * row 16 differences at once (the lanes past the window hold
+		 * pixels, not zeros: their column moments are never read)
+		 */
+		const __m128i z = _mm_setzero_si128();
+		const __m128 vb = _mm_set1_ps((float)b);
+		const uint8_t *pd = (const uint8_t *)d->data +
+				    (size_t)(cy - R) * d->stride + (cx - R);
+		const uint8_t *pa = a ? (const uint8_t *)a->data +
+					(size_t)(cy - R) * a->stride + (cx - R) :
+				      NULL;
+		float *row = win;
+
+		for (y = 0; y < W; y++, pd += d->stride, row += WS) {
+			__m128i vd = _mm_loadu_si128((const __m128i *)pd);
+			__m128i va = z, lo, hi;
+
+			if (pa) {
+				va = _mm_loadu_si128((const __m128i *)pa);
+				pa += a->stride;
+			}
+			lo = _mm_sub_epi16(_mm_unpacklo_epi8(vd, z), _mm_unpacklo_epi8(va, z));
+			hi = _mm_sub_epi16(_mm_unpackhi_epi8(vd, z), _mm_unpackhi_epi8(va, z));
+			_mm_storeu_ps(row, _mm_sub_ps(_mm_cvtepi32_ps(_mm_srai_epi32(
+							     _mm_unpacklo_epi16(lo, lo), 16)), vb));
+			_mm_storeu_ps(row + 4, _mm_sub_ps(_mm_cvtepi32_ps(_mm_srai_epi32(
+								 _mm_unpackhi_epi16(lo, lo), 16)), vb));
+			_mm_storeu_ps(row + 8, _mm_sub_ps(_mm_cvtepi32_ps(_mm_srai_epi32(
+								 _mm_unpacklo_epi16(hi, hi), 16)), vb));
+			if (WS == 16)
+				_mm_storeu_ps(row + 12, _mm_sub_ps(_mm_cvtepi32_ps(_mm_srai_epi32(
+									  _mm_unpackhi_epi16(hi, hi), 16)), vb));
+		}
+		goto blended;
+	}
+#endif
 	for (y = 0; y < W; y++) {
 		int yy = cy - R + y;
 		float *row = win + (size_t)y * WS;
@@ -953,6 +993,9 @@ static void window_load(const rec_session *s, float *win, const cvw_image *d,
 				row[x] = 0;
 		}
 	}
+#ifdef __SSE2__
+blended:
+#endif
 	for (k = 0; k < n_sub; k++) {
 		const double *q = sub + 4 * k;
 		double inv = 1.0 / (2 * q[3] * q[3]);
