@@ -417,8 +417,11 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->cw2 = m->cw * m->cw;
 	m->ch2 = m->ch * m->ch;
 	/* tiles only when both sides have 8 cells: the padding then stays
-	 * below gx gy + 127 (and plain rows if it would not fit) */
-	m->tshift = m->gx >= 8 && m->gy >= 8 ? 3 : 0;
+	 * below gx gy + 127 (and plain rows if it would not fit); and only
+	 * from 10,000 points: below, everything stays in the caches anyway
+	 * and plain rows never split a row run (with tiles 2 in 8 runs of 3
+	 * cells cross a tile column) */
+	m->tshift = m->gx >= 8 && m->gy >= 8 && n >= 10000 ? 3 : 0;
 	for (;;) {
 		m->tx = (m->gx + (1 << m->tshift) - 1) >> m->tshift;
 		m->n_cells =
