@@ -800,7 +800,7 @@ static void miss_dots_job(void *arg, unsigned job)
 	}
 }
 
-static void miss_checks(rec_session *s, size_t m)
+static void miss_checks(rec_session *s)
 {
 	size_t i, n = 0;
 
@@ -816,7 +816,6 @@ static void miss_checks(rec_session *s, size_t m)
 	 * the grid; an alias patch is a local excess over its region.
 	 */
 	rec_parallel(s, miss_region_job, s->n_work);
-	s->marker_dot = m;
 	rec_parallel(s, miss_dots_job, s->n_work);
 	for (i = 0; i < s->n_dots; i++)
 		if (s->comp_of[i] < 0)
@@ -861,6 +860,26 @@ static void flux_checks(rec_session *s, size_t m)
 				changed = 1;
 			}
 		}
+	}
+}
+
+/*
+ * Job k of the single-link check: its share of the dots, each labelled
+ * one (not the marker) with fewer than two consistent labelled grid
+ * neighbours marked (comp_of -2). Reads the lattice only.
+ */
+static void links_job(void *arg, unsigned k)
+{
+	rec_session *s = arg;
+	const size_t i0 = k * s->n_dots / s->n_work;
+	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
+	size_t i;
+
+	for (i = i0; i < i1; i++) {
+		if (s->dots[i].row < 0 || i == s->marker_dot)
+			continue;
+		s->comp_of[i] = support(s, s->dots[i].row, s->dots[i].col,
+					s->dot_depth[i]) < 2 ? -2 : 0;
 	}
 }
 
@@ -913,6 +932,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 		return REC_E_MARKER_RANGE;
 	}
 	assign(s, m, lm, depth);
+	s->marker_dot = m; /* for the jobs */
 	s->queue[0] = (uint32_t)m;
 	grow(s, 0, 1);
 	/* more passes: dots that lacked support may have it now */
@@ -943,7 +963,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 				     s->dots[i].row * s->cols + s->dots[i].col))
 			unassign(s, i, REC_DOT_AMBIGUOUS);
 	}
-	miss_checks(s, m);
+	miss_checks(s);
 	/*
 	 * Aliased edge dots and dots hanging on a single lattice link, until
 	 * none is left (removing one can expose the next).
@@ -952,12 +972,7 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 		size_t n_drop = 0;
 
 		flux_checks(s, m);
-		for (i = 0; i < s->n_dots; i++) {
-			if (s->dots[i].row < 0 || i == m)
-				continue;
-			s->comp_of[i] = support(s, s->dots[i].row, s->dots[i].col,
-						s->dot_depth[i]) < 2 ? -2 : 0;
-		}
+		rec_parallel(s, links_job, s->n_work);
 		for (i = 0; i < s->n_dots; i++)
 			if (s->dots[i].row >= 0 && i != m && s->comp_of[i] == -2) {
 				unassign(s, i, REC_DOT_UNLABELLED);
