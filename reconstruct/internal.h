@@ -177,6 +177,7 @@ struct rec_session {
 	uint8_t *n_cand;      /* dot_cap */
 	int32_t *hyp_label;   /* dot_cap: the label best_hypothesis last weighed, -1 */
 	uint8_t *hyp_ok;      /* dot_cap: its verdict */
+	uint8_t *flux_dirty;  /* dot_cap: a grid neighbour lost its label (flux_checks) */
 	double *miss_region;  /* blocks of 8 x 8 labels: regional miss level */
 	size_t marker_dot;    /* the marker's dot (for the jobs) */
 

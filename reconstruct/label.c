@@ -80,13 +80,14 @@ int rec_label_alloc(rec_session *s)
 	s->cand = calloc(cap * REC_MAX_CAND, sizeof(*s->cand));
 	s->hyp_label = calloc(cap, sizeof(*s->hyp_label));
 	s->hyp_ok = calloc(cap, sizeof(*s->hyp_ok));
+	s->flux_dirty = calloc(cap, sizeof(*s->flux_dirty));
 	s->n_cand = calloc(cap, 1);
 	s->miss_region = calloc((size_t)((s->rows + 7) / 8 + 1) * ((s->cols + 7) / 8 + 1),
 				sizeof(*s->miss_region));
 	if (!s->pray || !s->pray_ok || !s->pray_c || !s->pray_c_ok ||
 	    !s->label_dot || !s->label_depth ||
 	    !s->cray || !s->cray_ok || !s->comp_of || !s->dot_depth || !s->dot_miss ||
-	    !s->dot_xyz || !s->queue || !s->cand || !s->hyp_label || !s->hyp_ok || !s->n_cand || !s->miss_region)
+	    !s->dot_xyz || !s->queue || !s->cand || !s->hyp_label || !s->hyp_ok || !s->flux_dirty || !s->n_cand || !s->miss_region)
 		return -ENOMEM;
 	/*
 	 * The ray table where it is valid, if the calibration found it better
@@ -143,6 +144,7 @@ void rec_label_free(rec_session *s)
 	free(s->cand);
 	free(s->hyp_label);
 	free(s->hyp_ok);
+	free(s->flux_dirty);
 	free(s->n_cand);
 	free(s->miss_region);
 }
@@ -269,6 +271,7 @@ static void camera_rays(rec_session *s)
 		s->cray_ok[i] = 0;
 		s->n_cand[i] = CAND_LAZY;
 		s->hyp_label[i] = -1;
+		s->flux_dirty[i] = 1;
 	}
 }
 
@@ -598,8 +601,23 @@ static void assign(rec_session *s, size_t i, size_t l, double depth)
 
 static void unassign(rec_session *s, size_t i, int status)
 {
-	if (s->dots[i].row >= 0)
-		s->label_dot[(size_t)s->dots[i].row * s->cols + s->dots[i].col] = -1;
+	const int r = s->dots[i].row, c = s->dots[i].col;
+	int k;
+
+	if (r >= 0) {
+		s->label_dot[(size_t)r * s->cols + c] = -1;
+		/* the grid neighbours' brightness check has a new input */
+		for (k = 0; k < 4; k++) {
+			int rr = r + nb4[k][0], cc = c + nb4[k][1];
+			int32_t j;
+
+			if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+				continue;
+			j = s->label_dot[(size_t)rr * s->cols + cc];
+			if (j >= 0)
+				s->flux_dirty[j] = 1;
+		}
+	}
 	s->dots[i].row = s->dots[i].col = -1;
 	s->dots[i].status = status;
 }
@@ -826,7 +844,9 @@ static void miss_checks(rec_session *s)
  * A wall dot aliased onto the subject's edge keeps the wall's brightness,
  * while the subject's own edge dots dim as the surface turns away: an
  * edge dot (fewer than four labelled grid neighbours) much brighter than
- * every labelled neighbour is dropped, until none is left.
+ * every labelled neighbour is dropped, until none is left. A dot is
+ * judged again only when a grid neighbour lost its label since it was
+ * last judged (flux_dirty, set by unassign): otherwise the verdict stands.
  */
 static void flux_checks(rec_session *s, size_t m)
 {
@@ -839,8 +859,9 @@ static void flux_checks(rec_session *s, size_t m)
 			int r = s->dots[i].row, c = s->dots[i].col, k, nb = 0;
 			double fmax_nb = 0;
 
-			if (r < 0 || i == m)
+			if (r < 0 || i == m || !s->flux_dirty[i])
 				continue;
+			s->flux_dirty[i] = 0;
 			for (k = 0; k < 4; k++) {
 				int rr = r + nb4[k][0], cc = c + nb4[k][1];
 				int32_t j;
