@@ -1767,45 +1767,114 @@ static int emit_triangle(surf_mclain *m, uint32_t a, uint32_t b, uint32_t c,
 /* ------------------------------------------------------------ the driver */
 
 /*
+ * Seed helpers. P1: the least float distance to (cx, cy), ties to the
+ * lowest index; P2: the exactly nearest to P1, ties to the lowest index.
+ * Both walk the grid in square rings around the cell of the target and
+ * stop when every point outside the rings is surely further than the best
+ * (the cells outside ring R begin R - 1 cells away even if rounding put a
+ * point one cell off; 1e-9 covers the rounding of the float distances).
+ * Without a 2-D grid: every point, in index order. SURF_NONE: none.
+ */
+static ALWAYS_INLINE void seed_try(surf_mclain *m, const double *c, int exact,
+				   uint32_t skip, uint32_t k, uint32_t *best,
+				   double *bd)
+{
+	double dx = m->xy[2 * (size_t)k] - c[0];
+	double dy = m->xy[2 * (size_t)k + 1] - c[1];
+	double d = dx * dx + dy * dy;
+
+	if (!exact) {
+		if (d < *bd || (d == *bd && k < *best)) {
+			*bd = d;
+			*best = k;
+		}
+		return;
+	}
+	/* the float distance (relative error < 4 u, coordinates bounded so
+	 * nothing overflows) settles every point clearly further than the
+	 * best so far; the rest go to the exact comparison */
+	if (k == skip || d > *bd * (1.0 + 0x1p-40) + 0x1p-1000)
+		return;
+	if (*best == SURF_NONE) {
+		*best = k;
+		*bd = d;
+		return;
+	}
+	{
+		int cmp = surf_cmp_dist(c, m->xy + 2 * (size_t)k,
+					m->xy + 2 * (size_t)*best);
+
+		if (cmp < 0 || (cmp == 0 && k < *best)) {
+			*best = k;
+			*bd = d;
+		}
+	}
+}
+
+static ALWAYS_INLINE void seed_cell(surf_mclain *m, const double *c,
+				    int exact, uint32_t skip, int i, int j,
+				    uint32_t *best, double *bd)
+{
+	size_t cell;
+
+	if (i < 0 || j < 0 || i >= m->gx || j >= m->gy)
+		return;
+	cell = cell_index(m, i, j);
+	for (uint32_t k = m->cstart[cell]; k < m->cstart[cell + 1]; k++)
+		seed_try(m, c, exact, skip, k, best, bd);
+}
+
+static uint32_t seed_nearest(surf_mclain *m, size_t n, const double *c,
+			     int exact, uint32_t skip)
+{
+	uint32_t best = SURF_NONE;
+	double bd = INFINITY, step;
+	int ci, cj;
+
+	if (!m->cell_tests) {
+		for (uint32_t k = 0; k < n; k++)
+			seed_try(m, c, exact, skip, k, &best, &bd);
+		return best;
+	}
+	step = dmin(m->cw, m->ch);
+	ci = cell_x(m, c[0]);
+	cj = cell_y(m, c[1]);
+	for (int R = 0;; R++) {
+		double e = (R - 2) * step;
+
+		/* ring R: its bottom and top rows, then its two columns */
+		for (int i = ci - R; i <= ci + R; i++) {
+			seed_cell(m, c, exact, skip, i, cj - R, &best, &bd);
+			if (R > 0)
+				seed_cell(m, c, exact, skip, i, cj + R, &best,
+					  &bd);
+		}
+		for (int j = cj - R + 1; j <= cj + R - 1; j++) {
+			seed_cell(m, c, exact, skip, ci - R, j, &best, &bd);
+			seed_cell(m, c, exact, skip, ci + R, j, &best, &bd);
+		}
+		if (ci - R <= 0 && cj - R <= 0 && ci + R >= m->gx - 1 &&
+		    cj + R >= m->gy - 1)
+			break;
+		if (best != SURF_NONE && R >= 2 && e * e > bd * (1.0 + 1e-9))
+			break;
+	}
+	return best;
+}
+
+/*
  * The first line (Appendix A.1): P1 the point nearest the centre of the
- * region, P2 its nearest neighbour; both directions are listed.
+ * region, P2 its nearest neighbour (decided exactly, so P1-P2 is a
+ * Delaunay edge); both directions are listed.
  */
 static int seed_lines(surf_mclain *m, size_t n, uint64_t *next)
 {
-	uint32_t p1 = 0, p2 = SURF_NONE;
-	double cx = 0.5 * (m->x0 + m->x1), cy = 0.5 * (m->y0 + m->y1);
-	double best = INFINITY;
+	double c[2] = { 0.5 * (m->x0 + m->x1), 0.5 * (m->y0 + m->y1) };
+	uint32_t p1, p2;
 	int ret;
 
-	/* P1: the point nearest the centre of the region. */
-	for (uint32_t k = 0; k < n; k++) {
-		double dx = m->xy[2 * k] - cx, dy = m->xy[2 * k + 1] - cy;
-		double d = dx * dx + dy * dy;
-
-		if (d < best) {
-			best = d;
-			p1 = k;
-		}
-	}
-	/* P2: its nearest neighbour, exactly (so P1-P2 is a Delaunay edge).
-	 * The float distance (relative error < 4 u, coordinates bounded so
-	 * nothing overflows) settles every point clearly further than the
-	 * best so far; the rest go to the exact comparison. */
-	best = INFINITY;
-	for (uint32_t k = 0; k < n; k++) {
-		double dx = m->xy[2 * k] - m->xy[2 * (size_t)p1];
-		double dy = m->xy[2 * k + 1] - m->xy[2 * (size_t)p1 + 1];
-		double d = dx * dx + dy * dy;
-
-		if (k == p1 || d > best * (1.0 + 0x1p-40) + 0x1p-1000)
-			continue;
-		if (p2 == SURF_NONE ||
-		    surf_cmp_dist(m->xy + 2 * (size_t)p1, m->xy + 2 * (size_t)k,
-				  m->xy + 2 * (size_t)p2) < 0) {
-			p2 = k;
-			best = d;
-		}
-	}
+	p1 = seed_nearest(m, n, c, 0, SURF_NONE);
+	p2 = seed_nearest(m, n, m->xy + 2 * (size_t)p1, 1, p1);
 	m->status[p1] = ST_CONN;
 	m->status[p2] = ST_CONN;
 	ret = line_append(m, line_key(p2, p1));
