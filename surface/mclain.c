@@ -1171,6 +1171,17 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	return s.n_ties;
 }
 
+/* The exact search (rare where the key search runs): kept out of line so
+ * that the key search's code stays small. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static size_t find_points_exact(surf_mclain *m, uint32_t u, uint32_t v)
+{
+	return find_points_in(m, u, v, m->xy + 2 * (size_t)u,
+			      m->xy + 2 * (size_t)v, 0);
+}
+
 static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 {
 	if (m->keyed) {
@@ -1193,8 +1204,7 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		     tri_clear(m, xu, xv, m->xy + 2 * (size_t)m->ties[0])))
 			return n;
 	}
-	return find_points_in(m, u, v, m->xy + 2 * (size_t)u,
-			      m->xy + 2 * (size_t)v, 0);
+	return find_points_exact(m, u, v);
 }
 
 /* -------------------------------------------------------- the boundary */
