@@ -9,10 +9,11 @@
  * exists already (or, at the start, nothing exists on either side). The
  * list is the thesis's: append at the tail, pop at the head, and the line
  * the last triangle left open is taken next (temp_line). The open lines are
- * also kept in an open-addressing hash of the directed edge, so "is this
- * line in the list" and delete are O(1) (a deleted line's queue entry is
- * skipped when popped). A new triangle (a, b, c) closes each of its edges x->y that is in
- * the list (List_Delete) and appends the reversed y->x of each that is not
+ * also kept at their first point (two slots a point, a rare third line in
+ * a hash table), so "is this line in the list" and delete are O(1) (a
+ * deleted line's queue entry is skipped when popped). A new triangle
+ * (a, b, c) closes each of its edges x->y that is in the list
+ * (List_Delete) and appends the reversed y->x of each that is not
  * (List_Append); the thesis's status rules (Unconnected/Connected/Boundary)
  * decide when the list must be searched at all: a line touching an
  * Unconnected point cannot be in it.
