@@ -485,46 +485,35 @@ static int support(const rec_session *s, int r, int c, double z)
 	return n;
 }
 
-/* Dots within rad of (u, v) that carry `label` at a depth within step of z. */
+/* Is a dot (not `skip`) within rad of (u, v) carrying `label` at a depth within step of z? */
 static int fits_at(rec_session *s, double u, double v, double rad,
-		   int32_t label, double z, int32_t skip, int32_t *which)
+		   int32_t label, double z, int32_t skip)
 {
 	int gx0 = rec_ifloor((u - rad) / s->gcell), gx1 = rec_ifloor((u + rad) / s->gcell);
 	int gy0 = rec_ifloor((v - rad) / s->gcell), gy1 = rec_ifloor((v + rad) / s->gcell);
-	double best_dz = 1e30;
-	int gx, gy, n = 0;
+	int gx, gy;
 
 	gx0 = gx0 < 0 ? 0 : gx0;
 	gy0 = gy0 < 0 ? 0 : gy0;
 	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
 	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-	if (which)
-		*which = -1;
 	for (gy = gy0; gy <= gy1; gy++)
 		for (gx = gx0; gx <= gx1; gx++) {
 			int32_t j;
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
 				struct rec_cand cd;
-				double dz;
-
 				double du = s->dots[j].u - u, dv = s->dots[j].v - v;
 
 				if (j == skip || du * du + dv * dv > rad * rad)
 					continue;
 				if (!cand_get(s, (size_t)j, label, &cd))
 					continue;
-				dz = fabs(cd.depth - z);
-				if (dz > s->o.max_step_mm)
-					continue;
-				n++;
-				if (which && dz < best_dz) {
-					best_dz = dz;
-					*which = j;
-				}
+				if (fabs(cd.depth - z) <= s->o.max_step_mm)
+					return 1;
 			}
 		}
-	return n;
+	return 0;
 }
 
 /*
@@ -533,15 +522,16 @@ static int fits_at(rec_session *s, double u, double v, double rad,
  * (predicted at depth z), as a dot carrying that label near that depth.
  * Needs no labels, so it judges a dot's alternatives fairly.
  */
-static int lattice_support(rec_session *s, int32_t j, int32_t l,
-			   double z)
+static int lattice_count(rec_session *s, int32_t j, int32_t l, double z,
+			 int need)
 {
 	int r = l / s->cols, c = l % s->cols, k, n = 0;
 	double uv0[2];
 
 	if (predict(s, (size_t)r * s->cols + c, z, uv0))
 		return 0;
-	for (k = 0; k < 4; k++) {
+	/* need < 0: the whole count; else only until it is >= need or cannot be */
+	for (k = 0; k < 4 && (need < 0 || (n < need && n + 4 - k >= need)); k++) {
 		int rr = r + nb4[k][0], cc = c + nb4[k][1];
 		double uv[2], rad;
 
@@ -554,9 +544,21 @@ static int lattice_support(rec_session *s, int32_t j, int32_t l,
 							       (uv[1] - uv0[1]) * (uv[1] - uv0[1]));
 		if (rad < 2)
 			rad = 2;
-		n += fits_at(s, uv[0], uv[1], rad, rr * s->cols + cc, z, j, NULL) > 0;
+		n += fits_at(s, uv[0], uv[1], rad, rr * s->cols + cc, z, j);
 	}
 	return n;
+}
+
+static int lattice_support(rec_session *s, int32_t j, int32_t l, double z)
+{
+	return lattice_count(s, j, l, z, -1);
+}
+
+/* Does the hypothesis have a lattice support of at least `need`? */
+static int lattice_reaches(rec_session *s, int32_t j, int32_t l, double z,
+			   int need)
+{
+	return need <= 0 || lattice_count(s, j, l, z, need) >= need;
 }
 
 /*
@@ -580,7 +582,7 @@ static int hypothesis_weigh(rec_session *s, int32_t j, int32_t l)
 	for (k = 0; k < s->n_cand[j]; k++) {
 		if (c[k].label == l)
 			continue;
-		if (lattice_support(s, j, c[k].label, c[k].depth) >= mine)
+		if (lattice_reaches(s, j, c[k].label, c[k].depth, mine))
 			return 0;
 	}
 	return 1;
@@ -930,7 +932,9 @@ static void links_job(void *arg, unsigned k)
 static int edge_dot(const rec_session *s, size_t i)
 {
 	return s->dots[i].row >= 0 && i != s->marker_dot &&
-	       support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) < 4;
+	       support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) < 4 &&
+	       /* weighed already (during the growth) */
+	       s->hyp_label[i] != s->dots[i].row * s->cols + s->dots[i].col;
 }
 
 static void edge_lists_job(void *arg, unsigned k)

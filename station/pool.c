@@ -22,8 +22,9 @@
 #endif
 
 #define POOL_MAX 8
-/* how long a thread waits awake for the next pass, or the last job (ns) */
-#define SPIN_NS 200000L
+/* how long a thread waits awake for the next pass, or the last job (ns):
+ * a reconstruction's serial stretches between passes last up to about 1 ms */
+#define SPIN_NS 1000000L
 
 struct st_pool {
 	pthread_mutex_t mu;
