@@ -8,7 +8,7 @@
  *                [--calib calib.yml] [--reps N] [--threads N]
  *
  * With a calibration, the whole scan runs on one thread (CPU and wall
- * time) and, alternately in the same loop, on a pool of --threads
+ * time) and, in alternate blocks of 5 runs, on a pool of --threads
  * (default one per core; wall time, and the CPU time of all threads).
  */
 #include <errno.h>
@@ -313,19 +313,28 @@ int main(int argc, char **argv)
 				return 1;
 			}
 		}
-		/* one thread and the pool alternately: both see the same neighbours */
-		for (i = 0; i < reps; i++) {
-			double t0 = now_ms(), w0 = wall_ms();
+		/*
+		 * One thread and the pool in alternate blocks of 5 runs: both
+		 * see the same neighbours on a shared machine, and each block
+		 * runs on its own session's warm buffers, as a station's
+		 * captures do.
+		 */
+		for (i = 0; i < reps; i += 5) {
+			int j, n = reps - i < 5 ? reps - i : 5;
 
-			ret = rec_session_run(s, &dots, &amb, &res, err, sizeof(err));
-			t_full[i] = now_ms() - t0;
-			w_full[i] = wall_ms() - w0;
-			if (!ret) {
-				t0 = now_ms();
-				w0 = wall_ms();
+			for (j = i; j < i + n && !ret; j++) {
+				double t0 = now_ms(), w0 = wall_ms();
+
+				ret = rec_session_run(s, &dots, &amb, &res, err, sizeof(err));
+				t_full[j] = now_ms() - t0;
+				w_full[j] = wall_ms() - w0;
+			}
+			for (j = i; j < i + n && !ret; j++) {
+				double t0 = now_ms(), w0 = wall_ms();
+
 				ret = rec_session_run(sp, &dots, &amb, &res, err, sizeof(err));
-				t_par[i] = now_ms() - t0;
-				w_par[i] = wall_ms() - w0;
+				t_par[j] = now_ms() - t0;
+				w_par[j] = wall_ms() - w0;
 			}
 			if (ret) {
 				fprintf(stderr, "detect_bench: %s\n", err);
