@@ -1154,6 +1154,52 @@ moment_cols(const float *win, int W, const int nv, const float *wy, float y0,
 }
 
 /*
+ * moment_cols for windows of 12-float rows (the usual width, up to 11
+ * pixels), its nine accumulators spelled out so that they stay in
+ * registers.
+ */
+static inline void moment_cols3(const float *win, int W, const float *wy,
+				float y0, float *c0, float *c1, float *c2)
+{
+	rec_v4f a0 = { 0, 0, 0, 0 }, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
+	rec_v4f e0 = a0, e1 = a0, e2 = a0;
+	int y;
+
+	for (y = 0; y < W; y++) {
+		const float *row = win + (size_t)y * 12;
+		const float dy = (float)y + y0, f0 = wy[y], f1 = f0 * dy, f2 = f1 * dy;
+		rec_v4f r0, r1, r2, w0, w1, w2;
+
+		if (f0 < 1e-6f)
+			continue;
+		w0 = (rec_v4f){ f0, f0, f0, f0 };
+		w1 = (rec_v4f){ f1, f1, f1, f1 };
+		w2 = (rec_v4f){ f2, f2, f2, f2 };
+		memcpy(&r0, row, sizeof(r0));
+		memcpy(&r1, row + 4, sizeof(r1));
+		memcpy(&r2, row + 8, sizeof(r2));
+		a0 += w0 * r0;
+		a1 += w0 * r1;
+		a2 += w0 * r2;
+		b0 += w1 * r0;
+		b1 += w1 * r1;
+		b2 += w1 * r2;
+		e0 += w2 * r0;
+		e1 += w2 * r1;
+		e2 += w2 * r2;
+	}
+	memcpy(c0, &a0, sizeof(a0));
+	memcpy(c0 + 4, &a1, sizeof(a1));
+	memcpy(c0 + 8, &a2, sizeof(a2));
+	memcpy(c1, &b0, sizeof(b0));
+	memcpy(c1 + 4, &b1, sizeof(b1));
+	memcpy(c1 + 8, &b2, sizeof(b2));
+	memcpy(c2, &e0, sizeof(e0));
+	memcpy(c2 + 4, &e1, sizeof(e1));
+	memcpy(c2 + 8, &e2, sizeof(e2));
+}
+
+/*
  * Sub-pixel centroid by the adaptive Gaussian-weighted centroid (weights
  * separable, on a cached background-subtracted window). With fixed_sw > 0
  * the weight's width stays fixed_sw. Returns 0 and fills the dot, or -1 if
@@ -1209,9 +1255,7 @@ static int refine(const rec_session *s, struct rec_work *w,
 		 * columns weighted by wx, wx dx, wx dx^2.
 		 */
 		if (nv == 3)
-			moment_cols(w->win, W, 3, wy, y0, c0, c1, c2);
-		else if (nv == 4)
-			moment_cols(w->win, W, 4, wy, y0, c0, c1, c2);
+			moment_cols3(w->win, W, wy, y0, c0, c1, c2);
 		else
 			moment_cols(w->win, W, nv, wy, y0, c0, c1, c2);
 		/* wx is 0 past the window: the lanes there add nothing */
