@@ -815,11 +815,18 @@ static size_t components(rec_session *s, int *overflow)
 static inline rec_v4f v4_exp(rec_v4f x)
 {
 	const rec_v4f lo = { -87.f, -87.f, -87.f, -87.f };
-	const rec_v4i small = x < lo;
 	rec_v4f r, z, p, nf;
 	rec_v4i n;
 
-	x = (rec_v4f)(((rec_v4i)lo & small) | ((rec_v4i)x & ~small));
+#ifdef __SSE2__
+	x = (rec_v4f)_mm_max_ps((__m128)x, (__m128)lo);
+#else
+	{
+		const rec_v4i small = x < lo;
+
+		x = (rec_v4f)(((rec_v4i)lo & small) | ((rec_v4i)x & ~small));
+	}
+#endif
 	/* x / ln 2 - 1/2 truncated towards 0: the nearest integer (x <= 0) */
 	n = __builtin_convertvector(x * 1.44269504088896341f - 0.5f, rec_v4i);
 	nf = __builtin_convertvector(n, rec_v4f);
@@ -1273,11 +1280,23 @@ static int refine(const rec_session *s, struct rec_work *w,
 			s1y += vw * v1;
 			syy += vw * v2;
 		}
-		S0 = v4_sum(s0);
-		S1x = v4_sum(s1x);
-		Sxx = v4_sum(sxx);
-		S1y = v4_sum(s1y);
-		Syy = v4_sum(syy);
+		{
+			/* four of the sums at once: lanes of (s0 s1x sxx s1y) */
+			const rec_v4f lo01 = __builtin_shuffle(s0, s1x, (rec_v4i){ 0, 4, 1, 5 });
+			const rec_v4f hi01 = __builtin_shuffle(s0, s1x, (rec_v4i){ 2, 6, 3, 7 });
+			const rec_v4f lo23 = __builtin_shuffle(sxx, s1y, (rec_v4i){ 0, 4, 1, 5 });
+			const rec_v4f hi23 = __builtin_shuffle(sxx, s1y, (rec_v4i){ 2, 6, 3, 7 });
+			const rec_v4f p01 = lo01 + hi01; /* s0 s1x s0 s1x partials */
+			const rec_v4f p23 = lo23 + hi23;
+			const rec_v4f q = __builtin_shuffle(p01, p23, (rec_v4i){ 0, 1, 4, 5 }) +
+					  __builtin_shuffle(p01, p23, (rec_v4i){ 2, 3, 6, 7 });
+
+			S0 = q[0];
+			S1x = q[1];
+			Sxx = q[2];
+			S1y = q[3];
+			Syy = v4_sum(syy);
+		}
 		if (S0 <= 0)
 			return -1;
 		/* second moment of the product Gaussian -> the dot's width */
