@@ -263,31 +263,16 @@ static void cand_add(rec_session *s, size_t i, int32_t label, float depth,
 #define CAND_LAZY 0xff /* n_cand: candidates not computed yet */
 
 /* Camera rays and candidates are computed when first needed. */
-/*
- * Job k of the labelling's start: its share of the dots' per-run state
- * reset and, with threads to share the work, their camera rays made (so
- * that the passes over dots later only read them).
- */
-static void rays_job(void *arg, unsigned k)
+static void camera_rays(rec_session *s)
 {
-	rec_session *s = arg;
-	const size_t i0 = k * s->n_dots / s->n_work;
-	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
 	size_t i;
 
-	for (i = i0; i < i1; i++) {
+	for (i = 0; i < s->n_dots; i++) {
 		s->cray_ok[i] = 0;
 		s->n_cand[i] = CAND_LAZY;
 		s->hyp_label[i] = -1;
 		s->flux_dirty[i] = 1;
-		if (s->n_work > 1)
-			cam_ray(s, i);
 	}
-}
-
-static void camera_rays(rec_session *s)
-{
-	rec_parallel(s, rays_job, s->n_work);
 }
 
 #define SEEN_MAX 4 /* labels tried last, for the nodes two segments share */
@@ -921,47 +906,6 @@ static void links_job(void *arg, unsigned k)
 	}
 }
 
-/*
- * The final check's edge dots: labelled, not the marker, with fewer than
- * four consistent labelled grid neighbours. Their verdicts can be weighed
- * in parallel beforehand (best_hypothesis reads no labels and keeps its
- * verdict): first each one's candidate list (edge_lists_job, each job
- * writing only its own dots'), then the verdicts (edge_weigh_job, reading
- * the lists and the camera rays made at the start).
- */
-static int edge_dot(const rec_session *s, size_t i)
-{
-	return s->dots[i].row >= 0 && i != s->marker_dot &&
-	       support(s, s->dots[i].row, s->dots[i].col, s->dot_depth[i]) < 4 &&
-	       /* weighed already (during the growth) */
-	       s->hyp_label[i] != s->dots[i].row * s->cols + s->dots[i].col;
-}
-
-static void edge_lists_job(void *arg, unsigned k)
-{
-	rec_session *s = arg;
-	const size_t i0 = k * s->n_dots / s->n_work;
-	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
-	size_t i;
-
-	for (i = i0; i < i1; i++)
-		if (edge_dot(s, i))
-			dot_cands(s, i);
-}
-
-static void edge_weigh_job(void *arg, unsigned k)
-{
-	rec_session *s = arg;
-	const size_t i0 = k * s->n_dots / s->n_work;
-	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
-	size_t i;
-
-	for (i = i0; i < i1; i++)
-		if (edge_dot(s, i))
-			best_hypothesis(s, (int32_t)i,
-					s->dots[i].row * s->cols + s->dots[i].col);
-}
-
 /* Breadth-first growth over the grid from the dots already in the queue. */
 static void grow(rec_session *s, size_t head, size_t tail)
 {
@@ -1032,11 +976,6 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 	}
 
 	/* every labelled dot again, now that the lattice is complete */
-	if (s->n_work > 1) {
-		/* the alternatives of the edge dots weighed beforehand, in parallel */
-		rec_parallel(s, edge_lists_job, s->n_work);
-		rec_parallel(s, edge_weigh_job, s->n_work);
-	}
 	for (i = 0; i < s->n_dots; i++) {
 		if (s->dots[i].row < 0 || i == m)
 			continue;
