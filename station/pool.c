@@ -23,8 +23,9 @@
 
 #define POOL_MAX 8
 /* how long a thread waits awake for the next pass, or the last job (ns):
- * a reconstruction's serial stretches between passes last up to about 1 ms */
-#define SPIN_NS 1000000L
+ * a reconstruction's serial stretches between passes (the lattice growth)
+ * last up to about 1.5 ms, and waking a sleeping thread takes 30-130 us */
+#define SPIN_NS 3000000L
 
 struct st_pool {
 	pthread_mutex_t mu;
