@@ -451,23 +451,24 @@ static int cand_get(rec_session *s, size_t i, int32_t label,
 	return 0;
 }
 
-/* Labelled grid neighbours of label l whose depth is within step of z. */
+/* Is label l labelled at a depth within step of z? */
+static inline int support_at(const rec_session *s, size_t l, double z,
+			     double step)
+{
+	return s->label_dot[l] >= 0 && fabs(s->label_depth[l] - z) <= step;
+}
+
+/* Labelled grid neighbours of label (r, c) whose depth is within step of z. */
 static int support(const rec_session *s, int r, int c, double z)
 {
-	int k, n = 0;
+	const size_t l = (size_t)r * s->cols + c, cols = (size_t)s->cols;
+	const double step = s->o.max_step_mm;
 
-	for (k = 0; k < 4; k++) {
-		int rr = r + nb4[k][0], cc = c + nb4[k][1];
-		size_t l;
-
-		if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
-			continue;
-		l = (size_t)rr * s->cols + cc;
-		if (s->label_dot[l] >= 0 &&
-		    fabs(s->label_depth[l] - z) <= s->o.max_step_mm)
-			n++;
-	}
-	return n;
+	/* the order of nb4: (r, c + 1), (r + 1, c), (r, c - 1), (r - 1, c) */
+	return (c + 1 < s->cols && support_at(s, l + 1, z, step)) +
+	       (r + 1 < s->rows && support_at(s, l + cols, z, step)) +
+	       (c > 0 && support_at(s, l - 1, z, step)) +
+	       (r > 0 && support_at(s, l - cols, z, step));
 }
 
 /* Is a dot (not `skip`) within rad of (u, v) carrying `label` at a depth within step of z? */
