@@ -39,6 +39,7 @@
  */
 #define N_SAMPLES 3
 #define GRID_TOL 0.2      /* grid units from the projected camera ray */
+_Static_assert(GRID_TOL < 0.25, "seg_nodes takes one node per step along the major axis");
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
 
@@ -363,24 +364,25 @@ static void seg_nodes(rec_session *s, size_t i, double pc, double pr,
 	for (ia = ia0; ia <= ia1; ia++) {
 		const double ac = ia < lo ? lo : ia > hi ? hi : ia;
 		const double bc = b0 + (ac - a0) * m;
-		int ib0 = rec_iceil(bc - wb), ib1 = rec_ifloor(bc + wb), ib;
+		/*
+		 * |m| <= 1 puts wb <= 2 GRID_TOL < 1/2: the nearest integer
+		 * is the only one that can lie within wb of bc
+		 */
+		const int ib = rec_iround(bc);
+		int q, r;
+		double t, dx, dy;
 
-		if (ib0 < 0)
-			ib0 = 0;
-		if (ib1 > nb - 1)
-			ib1 = nb - 1;
-		for (ib = ib0; ib <= ib1; ib++) {
-			const int q = horiz ? ia : ib, r = horiz ? ib : ia;
-			double t, dx, dy;
-
-			t = ((q - pc) * ex + (r - pr) * ey) * inv_L2;
-			t = t < 0 ? 0 : t > 1 ? 1 : t;
-			dx = pc + t * ex - q;
-			dy = pr + t * ey - r;
-			if (dx * dx + dy * dy > GRID_TOL * GRID_TOL)
-				continue;
-			node_try(s, i, (size_t)r * s->cols + q, seen, n_seen);
-		}
+		if (fabs(ib - bc) > wb || ib < 0 || ib > nb - 1)
+			continue;
+		q = horiz ? ia : ib;
+		r = horiz ? ib : ia;
+		t = ((q - pc) * ex + (r - pr) * ey) * inv_L2;
+		t = t < 0 ? 0 : t > 1 ? 1 : t;
+		dx = pc + t * ex - q;
+		dy = pr + t * ey - r;
+		if (dx * dx + dy * dy > GRID_TOL * GRID_TOL)
+			continue;
+		node_try(s, i, (size_t)r * s->cols + q, seen, n_seen);
 	}
 }
 
