@@ -372,9 +372,10 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a,
 static void background_job(void *arg, unsigned k)
 {
 	rec_session *s = arg;
+	size_t t0, t1;
 
-	background(s, s->fd, s->fa, (int)(k * (unsigned)s->nty / s->n_work),
-		   (int)((k + 1) * (unsigned)s->nty / s->n_work), s->work[k].samp);
+	rec_share(s, k, (size_t)s->nty, &t0, &t1);
+	background(s, s->fd, s->fa, (int)t0, (int)t1, s->work[k].samp);
 }
 
 /* Interpolation weights along y for row y: rows ta, tb, fraction f. */
@@ -618,9 +619,11 @@ static void segment_job(void *arg, unsigned k)
 {
 	rec_session *s = arg;
 	struct rec_work *wk = &s->work[k];
+	size_t y0, y1;
 
-	wk->y0 = (int)(k * (unsigned)s->h / s->n_work);
-	wk->y1 = (int)((k + 1) * (unsigned)s->h / s->n_work);
+	rec_share(s, k, (size_t)s->h, &y0, &y1);
+	wk->y0 = (int)y0;
+	wk->y1 = (int)y1;
 	wk->run0 = k * s->band_cap;
 	wk->run_room = s->band_cap;
 	segment(s, wk, s->fd, s->fa);
@@ -1647,10 +1650,9 @@ static void merged_job(void *arg, unsigned job)
 	const size_t half = s->ring_cap / 2;
 	float *ring = s->work[job].ring;
 	const double r = 2.6 * s->pitch_px;
-	const size_t i0 = job * s->n_dots / s->n_work;
-	const size_t i1 = (job + 1) * s->n_dots / s->n_work;
-	size_t i;
+	size_t i0, i1, i;
 
+	rec_share(s, job, s->n_dots, &i0, &i1);
 	for (i = i0; i < i1; i++) {
 		const rec_dot *d = &s->dots[i];
 		size_t n;
@@ -1710,9 +1712,9 @@ static void width_job(void *arg, unsigned job)
 {
 	rec_session *s = arg;
 	const size_t n = s->n_dots, n_s = n < WIDTH_SAMPLE ? n : WIDTH_SAMPLE;
-	const size_t k0 = job * n_s / s->n_work, k1 = (job + 1) * n_s / s->n_work;
-	size_t k;
+	size_t k0, k1, k;
 
+	rec_share(s, job, n_s, &k0, &k1);
 	for (k = k0; k < k1; k++) {
 		rec_dot t = s->dots[k * n / n_s];
 		float bg = NAN;
@@ -1735,10 +1737,9 @@ static void width_job(void *arg, unsigned job)
 static void comp_judge_job(void *arg, unsigned k)
 {
 	rec_session *s = arg;
-	const size_t i0 = k * s->n_comps / s->n_work;
-	const size_t i1 = (k + 1) * s->n_comps / s->n_work;
-	size_t i;
+	size_t i0, i1, i;
 
+	rec_share(s, k, s->n_comps, &i0, &i1);
 	for (i = i0; i < i1; i++) {
 		struct rec_comp *c = &s->comps[i];
 		double u, v, vu, vv, cuv, tr, det, l1, l2, sig0;
@@ -1799,10 +1800,9 @@ static void centroid_job(void *arg, unsigned k)
 {
 	rec_session *s = arg;
 	struct rec_work *w = &s->work[k];
-	const size_t i0 = k * s->n_dots / s->n_work;
-	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
-	size_t i;
+	size_t i0, i1, i;
 
+	rec_share(s, k, s->n_dots, &i0, &i1);
 	for (i = i0; i < i1; i++) {
 		const rec_dot keep = s->dots[i];
 		const double sw = keep.sigma > 1.6 * s->sum.dot_sigma ? 0 :

@@ -192,6 +192,14 @@ struct rec_session {
 /* session.c: job(s, k) for every k < n, through the runner if any */
 void rec_parallel(rec_session *s, rec_job_fn job, unsigned n);
 
+/* Job k's share [*i0, *i1) of n items of a pass of n_work jobs. */
+static inline void rec_share(const rec_session *s, unsigned k, size_t n,
+			     size_t *i0, size_t *i1)
+{
+	*i0 = k * n / s->n_work;
+	*i1 = (k + 1) * n / s->n_work;
+}
+
 /* detect.c */
 int rec_detect_run(rec_session *s, const cvw_image *dots,
 		   const cvw_image *ambient, char *err, size_t err_len);

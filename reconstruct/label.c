@@ -43,6 +43,16 @@ _Static_assert(GRID_TOL < 0.25, "seg_nodes takes one node per step along the maj
 
 static const int nb4[4][2] = { { 0, 1 }, { 1, 0 }, { 0, -1 }, { -1, 0 } };
 
+/* The dot labelled with grid neighbour k (nb4) of label (r, c); -1 if none. */
+static inline int32_t nb_dot(const rec_session *s, int r, int c, int k)
+{
+	const int rr = r + nb4[k][0], cc = c + nb4[k][1];
+
+	if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+		return -1;
+	return s->label_dot[(size_t)rr * s->cols + cc];
+}
+
 /* A station-frame ray (o, d) into the camera frame, into q[0..5]. */
 static void ray_to_camera(const calib_station *st, const double o[3],
 			  const double d[3], double q[6])
@@ -613,12 +623,8 @@ static void unassign(rec_session *s, size_t i, int status)
 		s->label_dot[(size_t)r * s->cols + c] = -1;
 		/* the grid neighbours' brightness check has a new input */
 		for (k = 0; k < 4; k++) {
-			int rr = r + nb4[k][0], cc = c + nb4[k][1];
-			int32_t j;
+			const int32_t j = nb_dot(s, r, c, k);
 
-			if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
-				continue;
-			j = s->label_dot[(size_t)rr * s->cols + cc];
 			if (j >= 0)
 				s->flux_dirty[j] = 1;
 		}
@@ -747,13 +753,13 @@ static void miss_region_job(void *arg, unsigned job)
 	rec_session *s = arg;
 	const int nbr = (s->rows + MISS_BLOCK - 1) / MISS_BLOCK;
 	const int nbc = (s->cols + MISS_BLOCK - 1) / MISS_BLOCK;
-	const int b0 = (int)(job * (unsigned)(nbr * nbc) / s->n_work);
-	const int b1 = (int)((job + 1) * (unsigned)(nbr * nbc) / s->n_work);
 	const double g = s->sum.miss_median_mm;
 	float *tmp = s->work[job].ring; /* 9 x 64 values of ring_cap (4096) */
+	size_t b0, b1;
 	int b;
 
-	for (b = b0; b < b1; b++) {
+	rec_share(s, job, (size_t)nbr * nbc, &b0, &b1);
+	for (b = (int)b0; b < (int)b1; b++) {
 		const int br = b / nbc, bc = b % nbc;
 		int r, c;
 		size_t k = 0;
@@ -781,11 +787,10 @@ static void miss_dots_job(void *arg, unsigned job)
 {
 	rec_session *s = arg;
 	const int nbc = (s->cols + MISS_BLOCK - 1) / MISS_BLOCK;
-	const size_t i0 = job * s->n_dots / s->n_work;
-	const size_t i1 = (job + 1) * s->n_dots / s->n_work;
 	const size_t m = s->marker_dot;
-	size_t i;
+	size_t i0, i1, i;
 
+	rec_share(s, job, s->n_dots, &i0, &i1);
 	for (i = i0; i < i1; i++) {
 		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
 		double ref, thr1, thr2;
@@ -868,12 +873,8 @@ static void flux_checks(rec_session *s, size_t m)
 				continue;
 			s->flux_dirty[i] = 0;
 			for (k = 0; k < 4; k++) {
-				int rr = r + nb4[k][0], cc = c + nb4[k][1];
-				int32_t j;
+				const int32_t j = nb_dot(s, r, c, k);
 
-				if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
-					continue;
-				j = s->label_dot[(size_t)rr * s->cols + cc];
 				if (j < 0 || s->dots[j].marker)
 					continue;
 				nb++;
@@ -897,10 +898,9 @@ static void flux_checks(rec_session *s, size_t m)
 static void links_job(void *arg, unsigned k)
 {
 	rec_session *s = arg;
-	const size_t i0 = k * s->n_dots / s->n_work;
-	const size_t i1 = (k + 1) * s->n_dots / s->n_work;
-	size_t i;
+	size_t i0, i1, i;
 
+	rec_share(s, k, s->n_dots, &i0, &i1);
 	for (i = i0; i < i1; i++) {
 		if (s->dots[i].row < 0 || i == s->marker_dot)
 			continue;
@@ -1019,12 +1019,8 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 		int k;
 
 		for (k = 0; k < 4; k++) {
-			int rr = s->dots[d].row + nb4[k][0], cc = s->dots[d].col + nb4[k][1];
-			int32_t j;
+			const int32_t j = nb_dot(s, s->dots[d].row, s->dots[d].col, k);
 
-			if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
-				continue;
-			j = s->label_dot[(size_t)rr * s->cols + cc];
 			if (j < 0 || s->comp_of[j] >= 0 ||
 			    fabs(s->dot_depth[j] - s->dot_depth[d]) > s->o.max_step_mm)
 				continue;
