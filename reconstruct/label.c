@@ -644,6 +644,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	double zd = s->dot_depth[i], zp, uv[2], rad, step;
 	int32_t best = -1, found = 0;
 	double best_dz = 1e30;
+	struct rec_cand best_cd = { 0, 0, 0 };
 	int gx0, gx1, gy0, gy1, gx, gy;
 
 	if (rn < 0 || rn >= s->rows || cn < 0 || cn >= s->cols)
@@ -710,6 +711,7 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 				if (dz < best_dz) {
 					best_dz = dz;
 					best = j;
+					best_cd = cd;
 				}
 			}
 		}
@@ -720,18 +722,13 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	}
 	if (best < 0)
 		return -1;
-	{
-		struct rec_cand cd;
-
-		cand_get(s, (size_t)best, (int32_t)ln, &cd);
-		/* two labelled neighbours agree already: no need to weigh aliases */
-		if (support(s, rn, cn, cd.depth) < 2 &&
-		    !best_hypothesis(s, best, (int32_t)ln)) {
-			s->dots[best].status = REC_DOT_AMBIGUOUS;
-			return -1;
-		}
-		assign(s, (size_t)best, ln, cd.depth);
+	/* two labelled neighbours agree already: no need to weigh aliases */
+	if (support(s, rn, cn, best_cd.depth) < 2 &&
+	    !best_hypothesis(s, best, (int32_t)ln)) {
+		s->dots[best].status = REC_DOT_AMBIGUOUS;
+		return -1;
 	}
+	assign(s, (size_t)best, ln, best_cd.depth);
 	return best;
 }
 
