@@ -20,17 +20,7 @@
 #include "cv/cv.h"
 #include "reconstruct/reconstruct.h"
 #include "station/pool.h"
-
-#define CHECK(cond, ...)                                                  \
-	do {                                                              \
-		if (!(cond)) {                                            \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                         \
-			fprintf(stderr, __VA_ARGS__);                     \
-			fprintf(stderr, "\n");                            \
-			return 1;                                         \
-		}                                                         \
-	} while (0)
+#include "tests/reconstruct/check.h"
 
 /* A copy of a run's result (the session's arrays change with each run). */
 struct copy {

@@ -11,19 +11,9 @@
 
 #include "reconstruct/internal.h"
 #include "reconstruct/reconstruct.h"
+#include "tests/reconstruct/check.h"
 #include "tests/reconstruct/scene.h"
 #include "tests/reconstruct/synth.h"
-
-#define CHECK(cond, ...)                                                  \
-	do {                                                              \
-		if (!(cond)) {                                            \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                         \
-			fprintf(stderr, __VA_ARGS__);                     \
-			fprintf(stderr, "\n");                            \
-			return 1;                                         \
-		}                                                         \
-	} while (0)
 
 int test_scan_main(int argc, char **argv);
 int test_meta_calib_main(int argc, char **argv);
