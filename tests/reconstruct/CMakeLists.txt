@@ -40,7 +40,7 @@ endforeach()
 
 # The command line: outputs and bad input.
 set(recon_scan ${STATION_SOURCE_DIR}/fixtures/scans/adolescent-normal)
-foreach(c ok help no_dots corrupt_png missing_file wrong_size calib_missing_key camera_only ambient_mismatch)
+foreach(c ok threads help no_dots corrupt_png missing_file wrong_size calib_missing_key camera_only ambient_mismatch)
   add_test(NAME reconstruct.cli.${c}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:station> ${recon_scan} ${recon_calib} ${c})
   set_tests_properties(reconstruct.cli.${c} PROPERTIES FIXTURES_REQUIRED recon_calib

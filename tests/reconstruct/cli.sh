@@ -37,8 +37,24 @@ ok)
 	grep -q "points" "$tmp/out" && grep -q "marker" "$tmp/out" || fail "no summary"
 	ls "$tmp" | grep -q tmp && fail "temporary file left behind"
 	exit 0 ;;
+threads)
+	# one thread and three give the same files, byte for byte; 0 and 9 are refused
+	for n in 1 3; do
+		mkdir -p "$tmp/t$n"
+		"$station" reconstruct --calib "$calib" --dots "$scan/dots.png" \
+			--ambient "$scan/ambient.png" --threads $n -q -o "$tmp/t$n/A" || fail "--threads $n: exit $?"
+	done
+	for f in A A.labels dots.tsv; do
+		cmp "$tmp/t1/$f" "$tmp/t3/$f" || fail "$f differs between --threads 1 and 3"
+	done
+	expect 2 "threads '0'" "$station" reconstruct --calib "$calib" --dots "$scan/dots.png" \
+		--threads 0 -o "$tmp/A"
+	expect 2 "threads '9'" "$station" reconstruct --calib "$calib" --dots "$scan/dots.png" \
+		--threads 9 -o "$tmp/A"
+	exit 0 ;;
 help)
 	"$station" reconstruct --help | grep -q "Usage: station reconstruct" || fail "--help"
+	"$station" reconstruct --help | grep -q -- "--threads N" || fail "--help: no --threads"
 	expect 2 "required" "$station" reconstruct --dots "$scan/dots.png" -o "$tmp/A" ;;
 no_dots)
 	# the ambient frame as the dot frame: nothing to find
