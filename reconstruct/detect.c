@@ -1665,18 +1665,28 @@ static void merged_job(void *arg, unsigned job)
 		if (n < 3)
 			continue;
 		{
+			/*
+			 * The tests against the neighbours' median flux fmed and
+			 * width smed (the (n/2)-th smallest), by counting: c v
+			 * grows with v, so "x > c fmed" holds if and only if more
+			 * than n/2 of the values v have x > c v
+			 */
+			const size_t k = n / 2;
 			double fmax_nb = 0;
-			size_t k2;
+			size_t k2, f13 = 0, f12 = 0, s11 = 0, s125 = 0;
 
-			for (k2 = 0; k2 < n; k2++)
-				if (ring[k2] > fmax_nb)
-					fmax_nb = ring[k2];
-			double fmed = rec_select(ring, n, n / 2);
-			double smed = rec_select(ring + half, n, n / 2);
+			for (k2 = 0; k2 < n; k2++) {
+				const double f = ring[k2], sg = ring[half + k2];
 
-			if ((d->flux > 1.3 * fmed && d->flux > 1.15 * fmax_nb &&
-			     d->sigma > 1.1 * smed) ||
-			    (d->flux > 1.2 * fmed && d->sigma > 1.25 * smed))
+				if (f > fmax_nb)
+					fmax_nb = f;
+				f13 += d->flux > 1.3 * f;
+				f12 += d->flux > 1.2 * f;
+				s11 += d->sigma > 1.1 * sg;
+				s125 += d->sigma > 1.25 * sg;
+			}
+			if ((f13 > k && d->flux > 1.15 * fmax_nb && s11 > k) ||
+			    (f12 > k && s125 > k))
 				s->comp_mark[i] = 1;
 		}
 	}
