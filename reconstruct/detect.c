@@ -1896,14 +1896,32 @@ int rec_detect_run(rec_session *s, const cvw_image *d, const cvw_image *a,
 	}
 	s->sum.n_blobs = nc;
 
-	/* the typical dot area, to spot components holding several dots */
+	/*
+	 * The typical dot area, to spot components holding several dots: the
+	 * median of whole pixel counts, by counting them (selection only if
+	 * the median lies beyond the counts)
+	 */
 	{
-		size_t k = 0;
+		uint32_t hist[1024] = { 0 };
+		size_t k = 0, c = 0;
+		int b;
 
 		for (i = 0; i < nc && k < s->dot_cap; i++)
-			if (s->comps[i].area >= s->o.min_area)
+			if (s->comps[i].area >= s->o.min_area) {
+				if (s->comps[i].area < 1024)
+					hist[s->comps[i].area]++;
 				s->tmp[k++] = (float)s->comps[i].area;
-		med_area = k ? rec_select(s->tmp, k, k / 2) : 0;
+			}
+		med_area = 0;
+		for (b = 0; b < 1024 && k; b++) {
+			c += hist[b];
+			if (c > k / 2) {
+				med_area = b;
+				break;
+			}
+		}
+		if (k && b == 1024)
+			med_area = rec_select(s->tmp, k, k / 2);
 	}
 	/* first pass: acceptance and a rough centroid (comp_judge), then the dots */
 	s->med_area = med_area;
