@@ -503,25 +503,41 @@ static int expect_meta_error(const char *text, const char *want)
 	return 0;
 }
 
+/* A whole file as a NUL-terminated string (the caller frees it), or NULL. */
+static char *slurp(const char *path, size_t *len)
+{
+	FILE *f = fopen(path, "rb");
+	char *text = NULL;
+	long n;
+
+	if (!f)
+		return NULL;
+	if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0) {
+		rewind(f);
+		text = calloc(1, (size_t)n + 1);
+		if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
+			free(text);
+			text = NULL;
+		}
+		if (text && len)
+			*len = (size_t)n;
+	}
+	fclose(f);
+	return text;
+}
+
 static int t_meta_malformed(void)
 {
 	char path[4096], err[512], *good, *bad;
-	FILE *f;
-	long n;
+	size_t n = 0;
 	struct sim_meta m;
 
 	snprintf(path, sizeof(path), "%s/fixtures/scans/adolescent-normal/meta.json",
 		 src_dir);
-	f = fopen(path, "rb");
-	CHECK(f, "%s", path);
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	rewind(f);
-	good = calloc(1, (size_t)n + 1);
-	bad = calloc(1, (size_t)n + 64);
-	CHECK(fread(good, 1, (size_t)n, f) == (size_t)n, "read");
-	fclose(f);
-	CHECK(sim_meta_parse("m.json", good, (size_t)n, &m, err, sizeof(err)) == 0,
+	good = slurp(path, &n);
+	CHECK(good, "%s: cannot read", path);
+	bad = calloc(1, n + 64);
+	CHECK(sim_meta_parse("m.json", good, n, &m, err, sizeof(err)) == 0,
 	      "%s", err);
 	if (expect_meta_error("", "m.json: empty file"))
 		return 1;
@@ -550,7 +566,7 @@ static int t_meta_malformed(void)
 			char *p = strstr(good, edits[i][0]);
 
 			CHECK(p, "fixture lacks %s", edits[i][0]);
-			snprintf(bad, (size_t)n + 64, "%.*s%s%s", (int)(p - good), good,
+			snprintf(bad, n + 64, "%.*s%s%s", (int)(p - good), good,
 				 edits[i][1], p + strlen(edits[i][0]));
 			if (expect_meta_error(bad, edits[i][2]))
 				return 1;
@@ -587,20 +603,12 @@ static int t_chessboard_order(void)
 	char path[4096], err[256], *text;
 	struct sim_camera cam;
 	cJSON *root, *cj, *poses;
-	FILE *f;
-	long n;
 	int k, np, cam_cols, cam_rows;
 	double worst = 0, cam_sq;
 
 	snprintf(path, sizeof(path), "%s/fixtures/calib/std/capture.json", src_dir);
-	f = fopen(path, "rb");
-	CHECK(f, "%s", path);
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	rewind(f);
-	text = calloc(1, (size_t)n + 1);
-	CHECK(fread(text, 1, (size_t)n, f) == (size_t)n, "read");
-	fclose(f);
+	text = slurp(path, NULL);
+	CHECK(text, "%s: cannot read", path);
 	root = cJSON_Parse(text);
 	free(text);
 	CHECK(root, "capture.json does not parse");
@@ -613,14 +621,8 @@ static int t_chessboard_order(void)
 	CHECK(cam_cols >= 9 && cam_rows >= 6 && cam_cols * cam_rows <= 400 && cam_sq > 0,
 	      "camera_board %dx%d x %g mm", cam_cols, cam_rows, cam_sq);
 	snprintf(path, sizeof(path), "%s/fixtures/calib/std/truth.json", src_dir);
-	f = fopen(path, "rb");
-	CHECK(f, "%s", path);
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	rewind(f);
-	text = calloc(1, (size_t)n + 1);
-	CHECK(fread(text, 1, (size_t)n, f) == (size_t)n, "read");
-	fclose(f);
+	text = slurp(path, NULL);
+	CHECK(text, "%s: cannot read", path);
 	root = cJSON_Parse(text);
 	free(text);
 	CHECK(root, "truth.json does not parse");
