@@ -293,6 +293,29 @@ static int json_reals(const cJSON *o, const char *key, int n, double *v,
 }
 
 /*
+ * A chessboard object `name` of capture.json (type "chessboard",
+ * inner_cols, inner_rows, square_mm) into *b; 0 or -EINVAL with err.
+ */
+static int json_chessboard(const cJSON *o, const char *name, calib_board *b,
+			   const char *path, char *err, size_t err_len)
+{
+	const cJSON *type = cJSON_GetObjectItemCaseSensitive(o, "type");
+	char where[32];
+
+	if (!cJSON_IsString(type) || strcmp(type->valuestring, "chessboard")) {
+		snprintf(err, err_len, "%s: %s.type: only \"chessboard\" is supported",
+			 path, name);
+		return -EINVAL;
+	}
+	snprintf(where, sizeof(where), "%s.", name);
+	if (json_int(o, "inner_cols", 2, 100, &b->cols, path, where, err, err_len) ||
+	    json_int(o, "inner_rows", 2, 100, &b->rows, path, where, err, err_len) ||
+	    json_reals(o, "square_mm", 1, &b->square_mm, path, where, err, err_len))
+		return -EINVAL;
+	return 0;
+}
+
+/*
  * Parses capture.json into desc and the pose file names (malloc'd array of
  * 2 * (n_poses + n_cam) strings inside the cJSON tree, valid while *root
  * lives): the `poses` (board, dots), then the optional `camera_poses`
@@ -302,7 +325,7 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 			 cJSON **root, const char ***files, size_t *n_poses,
 			 size_t *n_cam, char *err, size_t err_len)
 {
-	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *type, *cams, *cb;
+	const cJSON *img, *board, *proj, *marker, *poses, *fmt, *p, *kind, *cams, *cb;
 	cJSON *r;
 	size_t i = 0;
 
@@ -336,14 +359,7 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 	    json_int(img, "height", 1, 65536, &desc->height, path, "image.", err, err_len) ||
 	    json_int(img, "bit_depth", 1, 16, &desc->bit_depth, path, "image.", err, err_len))
 		goto bad;
-	type = cJSON_GetObjectItemCaseSensitive(board, "type");
-	if (!cJSON_IsString(type) || strcmp(type->valuestring, "chessboard")) {
-		snprintf(err, err_len, "%s: board.type: only \"chessboard\" is supported", path);
-		goto bad;
-	}
-	if (json_int(board, "inner_cols", 2, 100, &desc->board.cols, path, "board.", err, err_len) ||
-	    json_int(board, "inner_rows", 2, 100, &desc->board.rows, path, "board.", err, err_len) ||
-	    json_reals(board, "square_mm", 1, &desc->board.square_mm, path, "board.", err, err_len) ||
+	if (json_chessboard(board, "board", &desc->board, path, err, err_len) ||
 	    json_reals(board, "size_mm", 2, desc->board_size_mm, path, "board.", err, err_len) ||
 	    json_reals(board, "plain_area_mm", 4, desc->plain_area_mm, path, "board.", err, err_len))
 		goto bad;
@@ -362,14 +378,8 @@ static int parse_capture(const char *path, const char *text, calib_capture_desc 
 			snprintf(err, err_len, "%s: camera_board: not an object", path);
 			goto bad;
 		}
-		type = cJSON_GetObjectItemCaseSensitive(cb, "type");
-		if (!cJSON_IsString(type) || strcmp(type->valuestring, "chessboard")) {
-			snprintf(err, err_len, "%s: camera_board.type: only \"chessboard\" is supported", path);
-			goto bad;
-		}
-		if (json_int(cb, "inner_cols", 2, 100, &desc->camera_board.cols, path, "camera_board.", err, err_len) ||
-		    json_int(cb, "inner_rows", 2, 100, &desc->camera_board.rows, path, "camera_board.", err, err_len) ||
-		    json_reals(cb, "square_mm", 1, &desc->camera_board.square_mm, path, "camera_board.", err, err_len))
+		if (json_chessboard(cb, "camera_board", &desc->camera_board, path,
+				    err, err_len))
 			goto bad;
 		if (!(desc->camera_board.square_mm > 0)) {
 			snprintf(err, err_len, "%s: camera_board: square_mm must be > 0", path);
