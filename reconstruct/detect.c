@@ -1221,6 +1221,7 @@ static int refine(const rec_session *s, struct rec_work *w,
 		  rec_dot *dot)
 {
 	double u = u0, v = v0, sw = fixed_sw > 0 ? fixed_sw : sig0, sd = sig0;
+	const double step_done = n_sub ? 1e-3 : 0.05;
 	double S0 = 0, b;
 	float wx[WIN_STRIDE(REC_WIN_MAX)], wy[WIN_STRIDE(REC_WIN_MAX)], inv = 0;
 	int it, R, W, cx = rec_iround(u0), cy = rec_iround(v0);
@@ -1333,7 +1334,15 @@ static int refine(const rec_session *s, struct rec_work *w,
 			cy = rec_iround(v);
 			window_load(s, w->win, d, a, cx, cy, R, b, sub, n_sub);
 		}
-		if (fixed_sw > 0 ? fabs(du) < 1e-3 && fabs(dv) < 1e-3 :
+		/*
+		 * Done. With a fixed width the step is the exact correction
+		 * for a Gaussian dot: what a further step would add was
+		 * measured on the fixtures at about 5 % of this one (RMS
+		 * 0.0016 px after steps under 0.05 px), so a step that small
+		 * ends it. Blended dots, whose neighbours' models move too,
+		 * go on to 1e-3.
+		 */
+		if (fixed_sw > 0 ? fabs(du) < step_done && fabs(dv) < step_done :
 				   fabs(du) < 0.01 && fabs(dv) < 0.01 &&
 					   fabs(sd - sw) < 0.02)
 			break;
