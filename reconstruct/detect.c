@@ -200,7 +200,8 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
  * time in SSE2 (16-bit differences, one compare, one movemask).
  */
 static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
-		     const int16_t *T16, const int32_t *T32, uint64_t *m)
+		     const int16_t *T16, const int32_t *T32, const uint8_t *T8,
+		     uint64_t *m)
 {
 	int x = 0;
 
@@ -211,6 +212,29 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 #ifdef __SSE2__
 		const __m128i zero = _mm_setzero_si128();
 
+		/*
+		 * Thresholds T in [0, 254] (T8 = T + 1): d - a > T exactly
+		 * when the saturated d - a is at least T + 1 (where d <= a
+		 * it saturates to 0, below every T + 1), so 16 pixels take
+		 * one subtraction and one compare in bytes.
+		 */
+		for (; T8 && x + 64 <= w; x += 64) {
+			uint64_t word = 0;
+			int k;
+
+			/* a whole word of the mask, 16 pixels at a time */
+			for (k = 0; k < 64; k += 16) {
+				__m128i vd = _mm_loadu_si128((const __m128i *)(pd + x + k));
+				__m128i df = pa ? _mm_subs_epu8(vd, _mm_loadu_si128(
+								       (const __m128i *)(pa + x + k))) :
+						vd;
+				__m128i t1 = _mm_loadu_si128((const __m128i *)(T8 + x + k));
+				__m128i ge = _mm_cmpeq_epi8(_mm_max_epu8(df, t1), df);
+
+				word |= (uint64_t)(unsigned)_mm_movemask_epi8(ge) << k;
+			}
+			m[x >> 6] = word;
+		}
 		for (; x + 16 <= w; x += 16) {
 			__m128i vd = _mm_loadu_si128((const __m128i *)(pd + x));
 			__m128i va = pa ? _mm_loadu_si128((const __m128i *)(pa + x)) : zero;
@@ -440,6 +464,49 @@ static void uf_union(struct rec_run *r, int32_t a, int32_t b)
 }
 
 /*
+ * The sums of run r ([x0, x1] of row y of an 8-bit frame, background bg)
+ * in integers, when every pixel of it lies above bg (as it does but for
+ * a run at the threshold's edge): returns 1, or 0 to leave it to the
+ * general loop. The same values as adding pixel by pixel, but for the
+ * rounding of the sums.
+ */
+static int run_sums8(struct rec_run *r, const cvw_image *d, const cvw_image *a,
+		     int y, int x0, int x1, float bg)
+{
+	const uint8_t *pd = (const uint8_t *)d->data + (size_t)y * d->stride;
+	const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)y * a->stride : NULL;
+	int64_t S = 0, SX = 0, SXX = 0;
+	int vmax = -256, vmin = 256, px = x0, x;
+	double n, X, XX;
+
+	for (x = x0; x <= x1; x++) {
+		const int v = (int)pd[x] - (pa ? (int)pa[x] : 0);
+
+		S += v;
+		SX += (int64_t)v * x;
+		SXX += (int64_t)v * x * x;
+		if (v > vmax) {
+			vmax = v;
+			px = x;
+		}
+		vmin = v < vmin ? v : vmin;
+	}
+	if (!((float)vmin - bg > 0))
+		return 0;
+	/* n, the sums of x and of x^2 over the run, in closed form */
+	n = x1 - x0 + 1;
+	X = 0.5 * n * ((double)x0 + x1);
+	XX = ((double)x1 * (x1 + 1) * (2.0 * x1 + 1) -
+	      (double)(x0 - 1) * x0 * (2.0 * x0 - 1)) / 6;
+	r->sum = (double)S - n * bg;
+	r->sx = (double)SX - X * bg;
+	r->sxx = (double)SXX - XX * bg;
+	r->peak = (float)vmax - bg;
+	r->px = px;
+	return 1;
+}
+
+/*
  * A run [x0, x1] of row y in band w: a new union-find node, joined with
  * the runs of the previous row it touches (8-connected). *p is the first
  * run of the previous row that can touch this one or a later one; prev1
@@ -461,7 +528,7 @@ static int run_add(rec_session *s, struct rec_work *w, const cvw_image *d,
 	r->x0 = x0;
 	r->x1 = x1;
 	r->parent = me;
-	{
+	if (d->depth != 8 || !run_sums8(r, d, a, y, x0, x1, bg)) {
 		/* the run's sums while its pixels are at hand */
 		double sum = 0, sx = 0, sxx = 0;
 		float peak = -1e30f;
@@ -494,6 +561,50 @@ static int run_add(rec_session *s, struct rec_work *w, const cvw_image *d,
 }
 
 /*
+ * The 8-bit thresholds of the current rows as bytes T + 1 (row_mask's
+ * byte path), if every one lies in [0, 254]; thr_u8_ok says whether.
+ */
+static void thr_bytes(struct rec_work *wk, int w)
+{
+	int x = 0, lo = 0, hi = 254;
+
+#ifdef __SSE2__
+	{
+		const __m128i one = _mm_set1_epi16(1);
+		__m128i vlo = _mm_set1_epi16(0), vhi = _mm_set1_epi16(254);
+
+		for (; x + 16 <= w; x += 16) {
+			__m128i t0 = _mm_loadu_si128((const __m128i *)(wk->thr_i16 + x));
+			__m128i t1 = _mm_loadu_si128((const __m128i *)(wk->thr_i16 + x + 8));
+
+			vlo = _mm_min_epi16(vlo, _mm_min_epi16(t0, t1));
+			vhi = _mm_max_epi16(vhi, _mm_max_epi16(t0, t1));
+			_mm_storeu_si128((__m128i *)(wk->thr_u8 + x),
+					 _mm_packus_epi16(_mm_add_epi16(t0, one),
+							  _mm_add_epi16(t1, one)));
+		}
+		/* the lanes' extremes: min/max of 8 shorts by halving */
+		vlo = _mm_min_epi16(vlo, _mm_srli_si128(vlo, 8));
+		vlo = _mm_min_epi16(vlo, _mm_srli_si128(vlo, 4));
+		vlo = _mm_min_epi16(vlo, _mm_srli_si128(vlo, 2));
+		vhi = _mm_max_epi16(vhi, _mm_srli_si128(vhi, 8));
+		vhi = _mm_max_epi16(vhi, _mm_srli_si128(vhi, 4));
+		vhi = _mm_max_epi16(vhi, _mm_srli_si128(vhi, 2));
+		lo = (int16_t)_mm_cvtsi128_si32(vlo);
+		hi = (int16_t)_mm_cvtsi128_si32(vhi);
+	}
+#endif
+	for (; x < w; x++) {
+		const int t = wk->thr_i16[x];
+
+		lo = t < lo ? t : lo;
+		hi = t > hi ? t : hi;
+		wk->thr_u8[x] = (uint8_t)(t < 0 ? 0 : t > 254 ? 255 : t + 1);
+	}
+	wk->thr_u8_ok = lo >= 0 && hi <= 254;
+}
+
+/*
  * Threshold pass over the rows [wk->y0, wk->y1) of band wk: its runs and
  * their union-find (runs[wk->run0, ...)). wk->full: out of room.
  */
@@ -507,6 +618,7 @@ static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
 
 	wk->n_runs = 0;
 	wk->full = 0;
+	wk->thr_u8_ok = 0;
 	for (y = wk->y0; y < wk->y1; y++) {
 		const float *A, *B;
 		size_t cur0 = wk->run0 + wk->n_runs, p = prev0;
@@ -564,8 +676,11 @@ static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
 				wk->thr_i16[x] = (int16_t)(ti > 32767 ? 32767 :
 							  ti < -32768 ? -32768 : ti);
 			}
+			if (d->depth == 8)
+				thr_bytes(wk, w);
 		}
-		row_mask(d, a, y, w, wk->thr_i16, wk->thr_int, wk->mask);
+		row_mask(d, a, y, w, wk->thr_i16, wk->thr_int,
+			 wk->thr_u8_ok ? wk->thr_u8 : NULL, wk->mask);
 		for (wi = 0; wi < nw; wi++) {
 			uint64_t word = wk->mask[wi];
 

@@ -6,12 +6,17 @@
  *   - the station's thread pool with 2, 3 and 8 threads (the seams of the
  *     threshold bands fall at different rows, through dots);
  * and a session can go back to serial. Also the runner's bad arguments,
- * and a frame whose above-threshold runs crowd into one band (more than
- * its share of the run capacity: the pass runs again as one band).
+ * a frame whose above-threshold runs crowd into one band (more than its
+ * share of the run capacity: the pass runs again as one band), and an
+ * ambient frame 20 levels brighter than the projector frame's ambient
+ * (8-bit scans): the thresholds fall below 0, so the threshold pass takes
+ * its 16-bit compare instead of the byte one, and must find the same dots.
  *
  *   test_rec_parallel CALIB.yml SCAN_DIR
  */
 #include <errno.h>
+#include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -115,6 +120,52 @@ static void reverse_run(void *ctx, rec_job_fn job, void *arg, unsigned n)
  * session with room for 1,000 dots has 72,000 runs in all, a band of 8 a
  * quarter of that. Detection must count the same blobs as serially.
  */
+/*
+ * The scan with its ambient frame made 20 levels brighter: the same dots
+ * (a constant offset of the difference cancels in the background), to
+ * within the rounding of the interpolated background.
+ */
+static int brighter_ambient(rec_session *s, const cvw_image *dots,
+			    const cvw_image *amb, const struct copy *ref)
+{
+	cvw_image a2 = { 0 };
+	rec_result r;
+	char err[512] = "";
+	size_t i, n_sat = 0, n_far = 0;
+	double worst = 0;
+	int x, y, ret;
+
+	if (amb->depth != 8)
+		return 0;
+	CHECK(!cvw_image_new(amb->width, amb->height, 8, &a2), "out of memory");
+	for (y = 0; y < amb->height; y++) {
+		const uint8_t *src = (const uint8_t *)amb->data + (size_t)y * amb->stride;
+		uint8_t *dst = (uint8_t *)a2.data + (size_t)y * a2.stride;
+
+		for (x = 0; x < amb->width; x++) {
+			n_sat += src[x] > 235;
+			dst[x] = (uint8_t)(src[x] > 235 ? 255 : src[x] + 20);
+		}
+	}
+	CHECK(n_sat == 0, "%zu ambient pixels above 235: the offset would clip", n_sat);
+	ret = rec_detect(s, dots, &a2, &r, err, sizeof(err));
+	CHECK(!ret, "brighter ambient: %s", err);
+	CHECK(r.n_dots == ref->n_dots, "brighter ambient: %zu dots, %zu with the real one",
+	      r.n_dots, ref->n_dots);
+	for (i = 0; i < r.n_dots; i++) {
+		double du = r.dots[i].u - ref->dots[i].u, dv = r.dots[i].v - ref->dots[i].v;
+		double e = du * du + dv * dv;
+
+		worst = e > worst ? e : worst;
+		n_far += e > 1e-4;
+	}
+	CHECK(n_far == 0, "brighter ambient: %zu dots moved by more than 0.01 px (worst %.4f px)",
+	      n_far, sqrt(worst));
+	printf("brighter ambient: %zu dots, the same within %.2g px\n", r.n_dots, sqrt(worst));
+	cvw_image_release(&a2);
+	return 0;
+}
+
 static int crowded_band(void)
 {
 	cvw_image img = { 0 };
@@ -191,6 +242,8 @@ int main(int argc, char **argv)
 	CHECK(!ret && r.n_points > 1000, "serial run: %d %s, %zu points", ret, err,
 	      r.n_points);
 	CHECK(!take(&serial, ret, &r), "out of memory");
+	if (brighter_ambient(s, &dots, &amb, &serial))
+		return 1;
 
 	for (rr.n_workers = 2; rr.n_workers <= 8; rr.n_workers += 6) {
 		char what[64];
