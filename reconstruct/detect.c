@@ -273,14 +273,15 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
  * the same values as selecting them, without the selection's
  * unpredictable branches.
  */
-static void hist_median_mad8(const uint16_t *hist, size_t n, float *med,
+static void hist_median_mad8(const uint16_t *hist, size_t n, int lo, float *med,
 			     float *mad)
 {
 	const size_t k = n / 2;
 	size_t c = 0;
 	int b, r;
 
-	for (b = 0; b < 510; b++) {
+	/* lo: no value in the bins below */
+	for (b = lo; b < 510; b++) {
 		c += hist[b];
 		if (c > k)
 			break;
@@ -340,6 +341,7 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a,
 
 			if (d->depth == 8) {
 				uint16_t hist[511] = { 0 };
+				int lo = 510;
 
 				for (y = y0 + step / 2; y < y1; y += step) {
 					const uint8_t *pd = (const uint8_t *)d->data +
@@ -348,14 +350,19 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a,
 								(size_t)y * a->stride :
 							      NULL;
 
-					for (x = x0 + step / 2; x < x1; x += step, n++)
-						hist[255 + pd[x] - (pa ? pa[x] : 0)]++;
+					for (x = x0 + step / 2; x < x1; x += step, n++) {
+						const int b = 255 + pd[x] - (pa ? pa[x] : 0);
+
+						hist[b]++;
+						lo = b < lo ? b : lo;
+					}
 				}
 				if (!n) {
-					hist[255 + (int)px_diff(d, a, x0, y0)]++;
+					lo = 255 + (int)px_diff(d, a, x0, y0);
+					hist[lo]++;
 					n++;
 				}
-				hist_median_mad8(hist, n, &med, &mad);
+				hist_median_mad8(hist, n, lo, &med, &mad);
 			} else {
 				for (y = y0 + step / 2; y < y1; y += step)
 					for (x = x0 + step / 2; x < x1; x += step)

@@ -759,7 +759,7 @@ static void miss_region_job(void *arg, unsigned job)
 	for (b = (int)b0; b < (int)b1; b++) {
 		const int br = b / nbc, bc = b % nbc;
 		int r, c;
-		size_t k = 0;
+		size_t k = 0, n_le = 0;
 
 		for (r = (br - 1) * MISS_BLOCK; r < (br + 2) * MISS_BLOCK; r++)
 			for (c = (bc - 1) * MISS_BLOCK; c < (bc + 2) * MISS_BLOCK; c++) {
@@ -768,10 +768,19 @@ static void miss_region_job(void *arg, unsigned job)
 				if (r < 0 || r >= s->rows || c < 0 || c >= s->cols)
 					continue;
 				j = s->label_dot[(size_t)r * s->cols + c];
-				if (j >= 0)
-					tmp[k++] = s->dot_miss[j];
+				if (j >= 0) {
+					tmp[k] = s->dot_miss[j];
+					n_le += tmp[k++] <= g;
+				}
 			}
-		s->miss_region[b] = k >= 16 ? fmax(g, rec_select(tmp, k, k / 2)) : g;
+		/*
+		 * the median (the (k/2)-th smallest) is at most g when more
+		 * than k/2 values are: then the level is g, with no selection
+		 */
+		if (k < 16 || n_le > k / 2)
+			s->miss_region[b] = g;
+		else
+			s->miss_region[b] = fmax(g, rec_select(tmp, k, k / 2));
 	}
 }
 
