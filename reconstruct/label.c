@@ -798,7 +798,7 @@ static void miss_dots_job(void *arg, unsigned job)
 
 	rec_share(s, job, s->n_dots, &i0, &i1);
 	for (i = i0; i < i1; i++) {
-		int r = s->dots[i].row, c = s->dots[i].col, dr, dc;
+		int r = s->dots[i].row, c = s->dots[i].col, rr, cc;
 		double ref, thr1, thr2;
 		size_t k = 0, n_le = 0;
 
@@ -812,19 +812,24 @@ static void miss_dots_job(void *arg, unsigned job)
 			continue;
 		}
 		thr2 = fmax(0.5 * s->o.miss_floor_mm, 0.5 * s->o.miss_ratio * ref);
-		for (dr = -2; dr <= 2; dr++)
-			for (dc = -2; dc <= 2; dc++) {
-				int rr = r + dr, cc = c + dc;
-				int32_t j;
+		{
+			/* the 5 x 5 labels around, clipped to the grid */
+			const int r0 = r >= 2 ? r - 2 : 0, r1 = r + 2 < s->rows ? r + 2 : s->rows - 1;
+			const int c0 = c >= 2 ? c - 2 : 0, c1 = c + 2 < s->cols ? c + 2 : s->cols - 1;
 
-				if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
-					continue;
-				j = s->label_dot[(size_t)rr * s->cols + cc];
-				if (j >= 0) {
-					k++;
-					n_le += s->dot_miss[j] <= thr2;
+			for (rr = r0; rr <= r1; rr++) {
+				const int32_t *row = s->label_dot + (size_t)rr * s->cols;
+
+				for (cc = c0; cc <= c1; cc++) {
+					const int32_t j = row[cc];
+
+					if (j >= 0) {
+						k++;
+						n_le += s->dot_miss[j] <= thr2;
+					}
 				}
 			}
+		}
 		/*
 		 * the median (the (k/2)-th smallest) above thr2: at most k/2
 		 * of the values at or below it
