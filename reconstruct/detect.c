@@ -1199,6 +1199,7 @@ static size_t ring_samples(const rec_session *s, struct rec_work *w,
 			rg->rr = Rr;
 			rg->par = par;
 		}
+		rg->stride = 0;
 	}
 	if (rg->rr != Rr) {
 		/* not a ring the table holds: straight from the box */
@@ -1213,6 +1214,26 @@ static size_t ring_samples(const rec_session *s, struct rec_work *w,
 				w->ring[n++] = px_diff(d, a, x, y);
 			}
 		return n;
+	}
+	if (inside && d->depth == 8 && (!a || a->stride == d->stride) &&
+	    d->stride <= INT32_MAX / (REC_RING_R + 1)) {
+		/* the usual case: offsets in the frames' rows kept with the ring */
+		const uint8_t *pd = (const uint8_t *)d->data + (size_t)cy * d->stride + cx;
+		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)cy * a->stride + cx :
+				      NULL;
+
+		if (rg->stride != d->stride) {
+			for (k = 0; k < (size_t)rg->n; k++)
+				rg->off[k] = (int32_t)(rg->dy[k] * (ptrdiff_t)d->stride + rg->dx[k]);
+			rg->stride = d->stride;
+		}
+		if (pa)
+			for (k = 0; k < (size_t)rg->n; k++)
+				w->ring[k] = (float)((int)pd[rg->off[k]] - (int)pa[rg->off[k]]);
+		else
+			for (k = 0; k < (size_t)rg->n; k++)
+				w->ring[k] = (float)pd[rg->off[k]];
+		return (size_t)rg->n;
 	}
 	if (inside && d->depth == 8) {
 		const uint8_t *pd = (const uint8_t *)d->data + (size_t)cy * d->stride + cx;

@@ -117,8 +117,10 @@ static int work_alloc(const rec_session *s, struct rec_work *w)
 	if (!w->samp || !w->thr_int || !w->thr_i16 || !w->thr_u8 || !w->mask || !w->ring ||
 	    !w->ring_set || !w->win)
 		return -ENOMEM;
-	for (i = 0; i < REC_RING_CACHE; i++)
+	for (i = 0; i < REC_RING_CACHE; i++) {
 		w->ring_set[i].rr = -1;
+		w->ring_set[i].stride = 0;
+	}
 	return 0;
 }
 
