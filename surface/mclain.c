@@ -40,7 +40,9 @@
  * data-dependent branch, by its float key t = (p - u).(p - v) /
  * cross(v - u, p - u) (the same order as the in-circle test) with a proven
  * error interval; the 3 x 3 buckets around the centre are read as three
- * runs of a row. Its winner is taken only when it is certain: no point
+ * runs of a row; before that, its fast path (find_points_fast) reads the
+ * cells of the circle expected from u and v alone, and most lines end
+ * there. Its winner is taken only when it is certain: no point
  * was too near the line to tell its side, and every other point's lower
  * end lies above the winner's upper end. Otherwise (near-ties, cocircular
  * points, near-collinear ones) the exact search (scan_cell) decides with
@@ -1172,6 +1174,115 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 	return s.n_ties;
 }
 
+
+#if HAVE_KEY_SEARCH
+#define FIND_GENERAL (SIZE_MAX - 1)
+/* The fast path's expected circle: centre FAST_F |uv| left of the
+ * midpoint, radius FAST_G |uv| (tuned by A/B runs at 2k: 0.30 and 0.70
+ * beat 0.20 to 0.50 and 0.50 to 1.0) */
+#define FAST_F 0.30
+#define FAST_G 0.70
+/* at most this many cells for the second read, else the general search */
+#define FAST_MAX_CELLS 30
+
+/* Cells a..b of row j less the end cells wholly right of the line (the
+ * side value is linear along the row), without a branch. */
+static ALWAYS_INLINE void scan_row_side(surf_mclain *m, search *s, int a,
+					int b, int j)
+{
+	double hr = s->hp_k + s->hp_b * j;
+
+	a += hr + s->hp_a * a < 0.0;
+	b -= hr + s->hp_a * b < 0.0;
+	scan_run_key(m, s, a, b, j);
+}
+
+/*
+ * The key search's fast path. The cells the expected circle of u->v meets
+ * (chosen from u and v alone, so that no branch waits for a circle), less
+ * the end cells of each row wholly right of the line, are read as one run
+ * a row. The winner is settled when its circle's cells (with the margin
+ * of circle_of) lie within them: a point beating it lies left of the line
+ * inside its circle, and cells wholly right of the line hold no such point.
+ * Otherwise the rest of the circle's cells is read once more: then every
+ * left point inside the first winner's circle has been read, and a better
+ * point's circle holds no left point outside that one. Returns 1 (the
+ * winner in m->ties[0]), FIND_UNSURE (the key intervals cannot decide), or
+ * FIND_GENERAL (no point found, the circle not bounded, or too many cells:
+ * the general search decides from scratch).
+ */
+static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
+					     const double *pv)
+{
+	search s;
+	box bb, cb;
+	uint32_t b;
+	const double *pb;
+	double ox, oy, len, orient, ccx, ccy, cr, cm;
+
+	s.pu = pu;
+	s.pv = pv;
+	s.dx = pv[0] - pu[0];
+	s.dy = pv[1] - pu[1];
+	key_start(&s);
+	/* the side of the cell corner furthest left, as in find_points_in */
+	ox = dsel(s.dy < 0.0, 1.01, -0.01);
+	oy = dsel(s.dx > 0.0, 1.01, -0.01);
+	s.hp_k = s.dx * (m->y0 + oy * m->ch - pu[1]) -
+		 s.dy * (m->x0 + ox * m->cw - pu[0]);
+	s.hp_a = -s.dy * m->cw;
+	s.hp_b = s.dx * m->ch;
+	len = sqrt(s.dx * s.dx + s.dy * s.dy);
+	/* the expected circle's cells (clamped to the grid; any box is
+	 * right, the settling test decides) */
+	bb.i0 = bb.j0 = 0;
+	bb.i1 = m->gx - 1;
+	bb.j1 = m->gy - 1;
+	circle_narrow(m, 0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
+		      0.5 * (pu[1] + pv[1]) + FAST_F * s.dx, FAST_G * len, &bb);
+	for (int j = bb.j0; j <= bb.j1; j++)
+		scan_row_side(m, &s, bb.i0, bb.i1, j);
+	b = key_best(&s);
+	if (b == SURF_NONE)
+		return FIND_GENERAL;
+	pb = m->xy + 2 * (size_t)b;
+	orient = s.dx * (pb[1] - pu[1]) - s.dy * (pb[0] - pu[0]);
+	if (!circle_of(pu, pv, pb, orient, &ccx, &ccy, &cr, &cm))
+		return FIND_GENERAL;
+	cb.i0 = cb.j0 = 0;
+	cb.i1 = m->gx - 1;
+	cb.j1 = m->gy - 1;
+	circle_narrow(m, ccx, ccy, cr + cm, &cb);
+	if (cb.i0 < bb.i0 || cb.i1 > bb.i1 || cb.j0 < bb.j0 || cb.j1 > bb.j1) {
+		box ub;
+
+		ub.i0 = cb.i0 < bb.i0 ? cb.i0 : bb.i0;
+		ub.i1 = cb.i1 > bb.i1 ? cb.i1 : bb.i1;
+		ub.j0 = cb.j0 < bb.j0 ? cb.j0 : bb.j0;
+		ub.j1 = cb.j1 > bb.j1 ? cb.j1 : bb.j1;
+		if ((ub.i1 - ub.i0 + 1) * (ub.j1 - ub.j0 + 1) > FAST_MAX_CELLS)
+			return FIND_GENERAL;
+		/* the cells of ub not in bb */
+		for (int j = ub.j0; j <= ub.j1; j++) {
+			if (j < bb.j0 || j > bb.j1) {
+				scan_row_side(m, &s, ub.i0, ub.i1, j);
+				continue;
+			}
+			if (ub.i0 < bb.i0)
+				scan_row_side(m, &s, ub.i0, bb.i0 - 1, j);
+			if (ub.i1 > bb.i1)
+				scan_row_side(m, &s, bb.i1 + 1, ub.i1, j);
+		}
+		b = key_best(&s);
+		pb = m->xy + 2 * (size_t)b;
+	}
+	if (!key_certain(&s, pb))
+		return FIND_UNSURE;
+	m->ties[0] = b;
+	return 1;
+}
+#endif
+
 /* The exact search (rare where the key search runs): kept out of line so
  * that the key search's code stays small. */
 #if defined(__GNUC__)
@@ -1193,7 +1304,11 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		size_t n;
 
 		xu[0] = xu[1] = xv[0] = xv[1] = NAN;
-		n = find_points_in(m, u, v, su, sv, 1);
+		n = FIND_GENERAL;
+		if (m->cell_tests)
+			n = find_points_fast(m, su, sv);
+		if (n == FIND_GENERAL)
+			n = find_points_in(m, u, v, su, sv, 1);
 		xu[0] = su[0];
 		xu[1] = su[1];
 		xv[0] = sv[0];
