@@ -1232,7 +1232,13 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 		 s.dy * (m->x0 + ox * m->cw - pu[0]);
 	s.hp_a = -s.dy * m->cw;
 	s.hp_b = s.dx * m->ch;
-	len = sqrt(s.dx * s.dx + s.dy * s.dy);
+	/* |uv| within 8 % (no square root on the way to the first loads:
+	 * the box need not be exact, the settling test decides) */
+	{
+		double ax = fabs(s.dx), ay = fabs(s.dy);
+
+		len = dmax(ax, ay) + 0.4 * dmin(ax, ay);
+	}
 	/* the expected circle's cells (clamped to the grid; any box is
 	 * right, the settling test decides) */
 	bb.i0 = bb.j0 = 0;
