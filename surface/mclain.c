@@ -1185,26 +1185,14 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 /* at most this many cells for the second read, else the general search */
 #define FAST_MAX_CELLS 30
 
-/* Cells a..b of row j less the end cells wholly right of the line (the
- * side value is linear along the row), without a branch. */
-static ALWAYS_INLINE void scan_row_side(surf_mclain *m, search *s, int a,
-					int b, int j)
-{
-	double hr = s->hp_k + s->hp_b * j;
-
-	a += hr + s->hp_a * a < 0.0;
-	b -= hr + s->hp_a * b < 0.0;
-	scan_run_key(m, s, a, b, j);
-}
-
 /*
  * The key search's fast path. The cells the expected circle of u->v meets
- * (chosen from u and v alone, so that no branch waits for a circle), less
- * the end cells of each row wholly right of the line, are read as one run
- * a row. The winner is settled when its circle's cells (with the margin
- * of circle_of) lie within them: a point beating it lies left of the line
- * inside its circle, and cells wholly right of the line hold no such point.
- * Otherwise the rest of the circle's cells is read once more: then every
+ * (chosen from u and v alone, so that no branch waits for a circle) are
+ * read as one run a row, untrimmed (a side test of the end cells before
+ * the loads cost more than the points it saved). The winner is settled
+ * when its circle's cells (with the margin of circle_of) lie within them:
+ * a point beating it lies left of the line inside its circle. Otherwise
+ * the rest of the circle's cells is read once more: then every
  * left point inside the first winner's circle has been read, and a better
  * point's circle holds no left point outside that one. Returns 1 (the
  * winner in m->ties[0]), FIND_UNSURE (the key intervals cannot decide), or
@@ -1218,20 +1206,13 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 	box bb, cb;
 	uint32_t b;
 	const double *pb;
-	double ox, oy, len, orient, ccx, ccy, cr, cm;
+	double len, orient, ccx, ccy, cr, cm;
 
 	s.pu = pu;
 	s.pv = pv;
 	s.dx = pv[0] - pu[0];
 	s.dy = pv[1] - pu[1];
 	key_start(&s);
-	/* the side of the cell corner furthest left, as in find_points_in */
-	ox = dsel(s.dy < 0.0, 1.01, -0.01);
-	oy = dsel(s.dx > 0.0, 1.01, -0.01);
-	s.hp_k = s.dx * (m->y0 + oy * m->ch - pu[1]) -
-		 s.dy * (m->x0 + ox * m->cw - pu[0]);
-	s.hp_a = -s.dy * m->cw;
-	s.hp_b = s.dx * m->ch;
 	/* |uv| within 8 % (no square root on the way to the first loads:
 	 * the box need not be exact, the settling test decides) */
 	{
@@ -1247,7 +1228,7 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 	circle_narrow(m, 0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
 		      0.5 * (pu[1] + pv[1]) + FAST_F * s.dx, FAST_G * len, &bb);
 	for (int j = bb.j0; j <= bb.j1; j++)
-		scan_row_side(m, &s, bb.i0, bb.i1, j);
+		scan_run_key(m, &s, bb.i0, bb.i1, j);
 	b = key_best(&s);
 	if (b == SURF_NONE)
 		return FIND_GENERAL;
@@ -1271,13 +1252,13 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 		/* the cells of ub not in bb */
 		for (int j = ub.j0; j <= ub.j1; j++) {
 			if (j < bb.j0 || j > bb.j1) {
-				scan_row_side(m, &s, ub.i0, ub.i1, j);
+				scan_run_key(m, &s, ub.i0, ub.i1, j);
 				continue;
 			}
 			if (ub.i0 < bb.i0)
-				scan_row_side(m, &s, ub.i0, bb.i0 - 1, j);
+				scan_run_key(m, &s, ub.i0, bb.i0 - 1, j);
 			if (ub.i1 > bb.i1)
-				scan_row_side(m, &s, bb.i1 + 1, ub.i1, j);
+				scan_run_key(m, &s, bb.i1 + 1, ub.i1, j);
 		}
 		b = key_best(&s);
 		pb = m->xy + 2 * (size_t)b;
