@@ -1186,15 +1186,57 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 #define FAST_MAX_CELLS 30
 
 /*
- * The key search's fast path. The cells the expected circle of u->v meets
- * (chosen from u and v alone, so that no branch waits for a circle) are
- * read as one run a row, untrimmed (a side test of the end cells before
- * the loads cost more than the points it saved). The winner is settled
- * when its circle's cells (with the margin of circle_of) lie within them:
- * a point beating it lies left of the line inside its circle. Otherwise
- * the rest of the circle's cells is read once more: then every
- * left point inside the first winner's circle has been read, and a better
- * point's circle holds no left point outside that one. Returns 1 (the
+ * The cells of the part left of u->v (and on it) of the disc (cx, cy, r),
+ * sc the side value of the centre (dx (cy - uy) - dy (cx - ux)): the
+ * bounding box of u, v (where the circle meets the line) and of those of
+ * the disc's four extreme points whose side value exceeds -tol (any
+ * extreme point of the region that is not u or v is one of them).
+ */
+static ALWAYS_INLINE box left_cells(const surf_mclain *m, const double *pu,
+				    const double *pv, double dx, double dy,
+				    double cx, double cy, double r, double sc,
+				    double tol)
+{
+	const __m128d o = _mm_set_pd(m->y0, m->x0), k = _mm_set_pd(m->iy, m->ix);
+	const __m128d top = _mm_set_pd(m->gym, m->gxm), z = _mm_setzero_pd();
+	const __m128d cc = _mm_set_pd(cy, cx), rr = _mm_set1_pd(r);
+	/* the side values of the extreme points +x, +y and -x, -y */
+	const __m128d nr = _mm_mul_pd(_mm_set_pd(dx, -dy), rr);
+	const __m128d s0 = _mm_set1_pd(sc), mt = _mm_set1_pd(-tol);
+	__m128d mhi = _mm_cmpgt_pd(_mm_add_pd(s0, nr), mt);
+	__m128d mlo = _mm_cmpgt_pd(_mm_sub_pd(s0, nr), mt);
+	__m128d u = _mm_loadu_pd(pu), v = _mm_loadu_pd(pv);
+	__m128d uvhi = _mm_max_pd(u, v), uvlo = _mm_min_pd(u, v);
+	__m128d hi = _mm_or_pd(_mm_and_pd(mhi, _mm_max_pd(uvhi, _mm_add_pd(cc, rr))),
+			       _mm_andnot_pd(mhi, uvhi));
+	__m128d lo = _mm_or_pd(_mm_and_pd(mlo, _mm_min_pd(uvlo, _mm_sub_pd(cc, rr))),
+			       _mm_andnot_pd(mlo, uvlo));
+	__m128i li, hi_;
+	box b;
+
+	/* max(t, 0) is 0 for NaN (MAXPD returns its second operand) */
+	lo = _mm_mul_pd(_mm_sub_pd(lo, o), k);
+	hi = _mm_mul_pd(_mm_sub_pd(hi, o), k);
+	li = _mm_cvttpd_epi32(_mm_min_pd(_mm_max_pd(lo, z), top));
+	hi_ = _mm_cvttpd_epi32(_mm_min_pd(_mm_max_pd(hi, z), top));
+	b.i0 = _mm_cvtsi128_si32(li);
+	b.j0 = _mm_cvtsi128_si32(_mm_srli_si128(li, 4));
+	b.i1 = _mm_cvtsi128_si32(hi_);
+	b.j1 = _mm_cvtsi128_si32(_mm_srli_si128(hi_, 4));
+	return b;
+}
+
+/*
+ * The key search's fast path. The cells of the part left of u->v of the
+ * expected circle (chosen from u and v alone, so that no branch waits for
+ * a circle; left_cells) are read as one run a row, untrimmed (a side test
+ * of the end cells before the loads cost more than the points it saved).
+ * The winner is settled when the cells of the part left of the line of
+ * its circle (with the margin of circle_of) lie within them: a point
+ * beating it lies left of the line inside its circle. Otherwise the rest
+ * of those cells is read once more: then every left point inside the
+ * first winner's circle has been read, and a better point's circle holds
+ * no left point outside that one. Returns 1 (the
  * winner in m->ties[0]), FIND_UNSURE (the key intervals cannot decide), or
  * FIND_GENERAL (no point found, the circle not bounded, or too many cells:
  * the general search decides from scratch).
@@ -1222,11 +1264,9 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 	}
 	/* the expected circle's cells (clamped to the grid; any box is
 	 * right, the settling test decides) */
-	bb.i0 = bb.j0 = 0;
-	bb.i1 = m->gx - 1;
-	bb.j1 = m->gy - 1;
-	circle_narrow(m, 0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
-		      0.5 * (pu[1] + pv[1]) + FAST_F * s.dx, FAST_G * len, &bb);
+	bb = left_cells(m, pu, pv, s.dx, s.dy, 0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
+			0.5 * (pu[1] + pv[1]) + FAST_F * s.dx, FAST_G * len,
+			FAST_F * (s.dx * s.dx + s.dy * s.dy), 0.0);
 	for (int j = bb.j0; j <= bb.j1; j++)
 		scan_run_key(m, &s, bb.i0, bb.i1, j);
 	b = key_best(&s);
@@ -1236,10 +1276,19 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 	orient = s.dx * (pb[1] - pu[1]) - s.dy * (pb[0] - pu[0]);
 	if (!circle_of(pu, pv, pb, orient, &ccx, &ccy, &cr, &cm))
 		return FIND_GENERAL;
-	cb.i0 = cb.j0 = 0;
-	cb.i1 = m->gx - 1;
-	cb.j1 = m->gy - 1;
-	circle_narrow(m, ccx, ccy, cr + cm, &cb);
+	{
+		/* a point beating b lies left of the line inside the true
+		 * circle, which the disc (ccx, ccy, cr + cm) holds; an
+		 * extreme point of the true circle on the left is within
+		 * 3 cm of the disc's, whose side value then exceeds
+		 * -(|dx| + |dy|) 3 cm, less the rounding of that value */
+		double ex = ccx - pu[0], ey = ccy - pu[1];
+		double sc = s.dx * ey - s.dy * ex;
+		double tol = (fabs(s.dx) + fabs(s.dy)) *
+			     (4.0 * cm + 1e-12 * (cr + fabs(ex) + fabs(ey)));
+
+		cb = left_cells(m, pu, pv, s.dx, s.dy, ccx, ccy, cr + cm, sc, tol);
+	}
 	if (cb.i0 < bb.i0 || cb.i1 > bb.i1 || cb.j0 < bb.j0 || cb.j1 > bb.j1) {
 		box ub;
 
