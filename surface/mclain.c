@@ -889,13 +889,14 @@ static void key_start(search *s)
 /* The best point so far (the lanes merged), or SURF_NONE. */
 static ALWAYS_INLINE uint32_t key_best(const search *s)
 {
-	double t[2], b[2];
-	int k;
+	/* lane 1 when its key is less (NaN: lane 0), in registers */
+	__m128d t1 = _mm_unpackhi_pd(s->kt, s->kt);
+	__m128d b1 = _mm_unpackhi_pd(s->kb, s->kb);
+	__m128d lt = _mm_cmplt_sd(t1, s->kt);
+	double b = _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(lt, b1),
+					   _mm_andnot_pd(lt, s->kb)));
 
-	_mm_storeu_pd(t, s->kt);
-	_mm_storeu_pd(b, s->kb);
-	k = t[1] < t[0];
-	return b[k] >= 0.0 ? (uint32_t)b[k] : SURF_NONE;
+	return b >= 0.0 ? (uint32_t)b : SURF_NONE;
 }
 
 /* The interval [lo, hi] of the key of p, as scan_cell_key bounds it. */
