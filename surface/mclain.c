@@ -1268,8 +1268,16 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 	bb = left_cells(m, pu, pv, s.dx, s.dy, 0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
 			0.5 * (pu[1] + pv[1]) + FAST_F * s.dx, FAST_G * len,
 			FAST_F * (s.dx * s.dx + s.dy * s.dy), 0.0);
-	for (int j = bb.j0; j <= bb.j1; j++)
-		scan_run_key(m, &s, bb.i0, bb.i1, j);
+	if (!m->tshift) {
+		/* plain rows: cell (i, j) is j gx + i, no table loads */
+		const uint32_t *cs = m->cstart + (size_t)bb.j0 * (size_t)m->gx;
+
+		for (int j = bb.j0; j <= bb.j1; j++, cs += m->gx)
+			scan_range_key(m, &s, cs[bb.i0], cs[bb.i1 + 1]);
+	} else {
+		for (int j = bb.j0; j <= bb.j1; j++)
+			scan_run_key(m, &s, bb.i0, bb.i1, j);
+	}
 	b = key_best(&s);
 	if (b == SURF_NONE)
 		return FIND_GENERAL;
