@@ -1688,18 +1688,13 @@ void rec_hash_build(rec_session *s)
 int32_t rec_hash_nearest(const rec_session *s, double u, double v, double r,
 			 int32_t skip, double *dist)
 {
-	int gx0 = rec_ifloor((u - r) / s->gcell), gx1 = rec_ifloor((u + r) / s->gcell);
-	int gy0 = rec_ifloor((v - r) / s->gcell), gy1 = rec_ifloor((v + r) / s->gcell);
+	const struct rec_cells b = rec_cells_near(s, u, v, r);
 	double best = r * r;
 	int32_t bi = -1;
 	int gx, gy;
 
-	gx0 = gx0 < 0 ? 0 : gx0;
-	gy0 = gy0 < 0 ? 0 : gy0;
-	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
-	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-	for (gy = gy0; gy <= gy1; gy++)
-		for (gx = gx0; gx <= gx1; gx++) {
+	for (gy = b.y0; gy <= b.y1; gy++)
+		for (gx = b.x0; gx <= b.x1; gx++) {
 			int32_t i;
 
 			for (i = s->ghead[gy * s->gw + gx]; i >= 0; i = s->gnext[i]) {
@@ -1722,17 +1717,12 @@ static size_t neighbours(rec_session *s, size_t i, double r, float *flux,
 			 float *sig, size_t cap)
 {
 	const rec_dot *d = &s->dots[i];
-	int gx0 = rec_ifloor((d->u - r) / s->gcell), gx1 = rec_ifloor((d->u + r) / s->gcell);
-	int gy0 = rec_ifloor((d->v - r) / s->gcell), gy1 = rec_ifloor((d->v + r) / s->gcell);
+	const struct rec_cells b = rec_cells_near(s, d->u, d->v, r);
 	size_t n = 0;
 	int gx, gy;
 
-	gx0 = gx0 < 0 ? 0 : gx0;
-	gy0 = gy0 < 0 ? 0 : gy0;
-	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
-	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-	for (gy = gy0; gy <= gy1; gy++)
-		for (gx = gx0; gx <= gx1; gx++) {
+	for (gy = b.y0; gy <= b.y1; gy++)
+		for (gx = b.x0; gx <= b.x1; gx++) {
 			int32_t j;
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {

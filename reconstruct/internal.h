@@ -204,6 +204,27 @@ static inline void rec_share(const rec_session *s, unsigned k, size_t n,
 	*i1 = (k + 1) * n / s->n_work;
 }
 
+/* The cells of the dot grid (ghead) a disc of radius r around (u, v) can reach. */
+struct rec_cells {
+	int x0, y0, x1, y1; /* inclusive, clipped to the grid */
+};
+
+static inline struct rec_cells rec_cells_near(const rec_session *s, double u,
+					      double v, double r)
+{
+	struct rec_cells b;
+
+	b.x0 = rec_ifloor((u - r) / s->gcell);
+	b.x1 = rec_ifloor((u + r) / s->gcell);
+	b.y0 = rec_ifloor((v - r) / s->gcell);
+	b.y1 = rec_ifloor((v + r) / s->gcell);
+	b.x0 = b.x0 < 0 ? 0 : b.x0;
+	b.y0 = b.y0 < 0 ? 0 : b.y0;
+	b.x1 = b.x1 >= s->gw ? s->gw - 1 : b.x1;
+	b.y1 = b.y1 >= s->gh ? s->gh - 1 : b.y1;
+	return b;
+}
+
 /* detect.c */
 int rec_detect_run(rec_session *s, const cvw_image *dots,
 		   const cvw_image *ambient, char *err, size_t err_len);

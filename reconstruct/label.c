@@ -487,16 +487,11 @@ static int support(const rec_session *s, int r, int c, double z)
 static int fits_at(rec_session *s, double u, double v, double rad,
 		   int32_t label, double z, int32_t skip)
 {
-	int gx0 = rec_ifloor((u - rad) / s->gcell), gx1 = rec_ifloor((u + rad) / s->gcell);
-	int gy0 = rec_ifloor((v - rad) / s->gcell), gy1 = rec_ifloor((v + rad) / s->gcell);
+	const struct rec_cells b = rec_cells_near(s, u, v, rad);
 	int gx, gy;
 
-	gx0 = gx0 < 0 ? 0 : gx0;
-	gy0 = gy0 < 0 ? 0 : gy0;
-	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
-	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-	for (gy = gy0; gy <= gy1; gy++)
-		for (gx = gx0; gx <= gx1; gx++) {
+	for (gy = b.y0; gy <= b.y1; gy++)
+		for (gx = b.x0; gx <= b.x1; gx++) {
 			int32_t j;
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
@@ -645,7 +640,8 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	int32_t best = -1, found = 0;
 	double best_dz = 1e30;
 	struct rec_cand best_cd = { 0, 0, 0 };
-	int gx0, gx1, gy0, gy1, gx, gy;
+	struct rec_cells b;
+	int gx, gy;
 
 	if (rn < 0 || rn >= s->rows || cn < 0 || cn >= s->cols)
 		return -1;
@@ -672,16 +668,9 @@ static int32_t probe(rec_session *s, size_t i, int r, int c, int dr, int dc)
 	rad = s->o.search_px > 0 ? s->o.search_px : 0.45 * step;
 	if (rad < 2)
 		rad = 2;
-	gx0 = rec_ifloor((uv[0] - rad) / s->gcell);
-	gx1 = rec_ifloor((uv[0] + rad) / s->gcell);
-	gy0 = rec_ifloor((uv[1] - rad) / s->gcell);
-	gy1 = rec_ifloor((uv[1] + rad) / s->gcell);
-	gx0 = gx0 < 0 ? 0 : gx0;
-	gy0 = gy0 < 0 ? 0 : gy0;
-	gx1 = gx1 >= s->gw ? s->gw - 1 : gx1;
-	gy1 = gy1 >= s->gh ? s->gh - 1 : gy1;
-	for (gy = gy0; gy <= gy1; gy++)
-		for (gx = gx0; gx <= gx1; gx++) {
+	b = rec_cells_near(s, uv[0], uv[1], rad);
+	for (gy = b.y0; gy <= b.y1; gy++)
+		for (gx = b.x0; gx <= b.x1; gx++) {
 			int32_t j;
 
 			for (j = s->ghead[gy * s->gw + gx]; j >= 0; j = s->gnext[j]) {
