@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "tests/slurp.h"
 
 #define CHECK(cond)                                                        \
 	do {                                                               \
@@ -21,28 +22,6 @@
 			fails++;                                           \
 		}                                                          \
 	} while (0)
-
-static char *slurp(const char *path)
-{
-	FILE *f = fopen(path, "rb");
-	char *b;
-	long n;
-
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	b = malloc((size_t)n + 1);
-	if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
-		free(b);
-		b = NULL;
-	}
-	if (b)
-		b[n] = 0;
-	fclose(f);
-	return b;
-}
 
 static double num(const cJSON *o, const char *k)
 {
@@ -77,7 +56,7 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	snprintf(path, sizeof(path), "%s/truth.json", argv[2]);
-	json = slurp(path);
+	json = slurp(path, NULL);
 	if (!json) {
 		fprintf(stderr, "SKIP: %s: %s\n", path, strerror(errno));
 		return 77;

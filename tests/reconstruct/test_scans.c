@@ -18,31 +18,9 @@
 
 #include "reconstruct/reconstruct.h"
 #include "tests/reconstruct/truth.h"
+#include "tests/slurp.h"
 
 int test_scan_main(int argc, char **argv);
-
-static char *slurp(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf;
-	long n;
-
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	buf = malloc((size_t)n + 1);
-	if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
-		free(buf);
-		buf = NULL;
-	}
-	if (buf)
-		buf[n] = 0;
-	*len = (size_t)n;
-	fclose(f);
-	return buf;
-}
 
 static double num(const cJSON *o, const char *k)
 {

@@ -11,6 +11,7 @@
 #include <cjson/cJSON.h>
 #include <stdlib.h>
 #include <string.h>
+#include "tests/slurp.h"
 
 #define CHECK(cond, ...)                                                      \
 	do {                                                                  \
@@ -501,29 +502,6 @@ static int expect_meta_error(const char *text, const char *want)
 	CHECK(rc < 0, "accepted: %s", text);
 	CHECK(strstr(err, want) != NULL, "message '%s' lacks '%s'", err, want);
 	return 0;
-}
-
-/* A whole file as a NUL-terminated string (the caller frees it), or NULL. */
-static char *slurp(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	char *text = NULL;
-	long n;
-
-	if (!f)
-		return NULL;
-	if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0) {
-		rewind(f);
-		text = calloc(1, (size_t)n + 1);
-		if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-			free(text);
-			text = NULL;
-		}
-		if (text && len)
-			*len = (size_t)n;
-	}
-	fclose(f);
-	return text;
 }
 
 static int t_meta_malformed(void)
