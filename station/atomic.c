@@ -1,5 +1,5 @@
 /* Atomic file output: temporary file, fsync, rename, fsync of the directory. */
-#include "station/station.h"
+#include "station/atomic.h"
 
 #include <errno.h>
 #include <fcntl.h>
