@@ -1345,19 +1345,38 @@ static size_t find_points(surf_mclain *m, uint32_t u, uint32_t v)
 		/* u and v are NaN during the key search (it takes every
 		 * point of a cell, and no test accepts NaN) */
 		double *xu = m->xy + 2 * (size_t)u, *xv = m->xy + 2 * (size_t)v;
-		double su[2] = { xu[0], xu[1] }, sv[2] = { xv[0], xv[1] };
-		size_t n;
+		double su[2], sv[2];
+		size_t n = FIND_GENERAL;
+#if HAVE_KEY_SEARCH
+		/* each point saved, set and restored by one 16-byte store:
+		 * the next loads of it (16 bytes) are then forwarded from the
+		 * store, where two 8-byte stores would stall them */
+		__m128d xu2 = _mm_loadu_pd(xu), xv2 = _mm_loadu_pd(xv);
 
-		xu[0] = xu[1] = xv[0] = xv[1] = NAN;
-		n = FIND_GENERAL;
+		_mm_storeu_pd(su, xu2);
+		_mm_storeu_pd(sv, xv2);
+		_mm_storeu_pd(xu, _mm_set1_pd(NAN));
+		_mm_storeu_pd(xv, _mm_set1_pd(NAN));
 		if (m->cell_tests)
 			n = find_points_fast(m, su, sv);
+#else
+		su[0] = xu[0];
+		su[1] = xu[1];
+		sv[0] = xv[0];
+		sv[1] = xv[1];
+		xu[0] = xu[1] = xv[0] = xv[1] = NAN;
+#endif
 		if (n == FIND_GENERAL)
 			n = find_points_in(m, u, v, su, sv, 1);
+#if HAVE_KEY_SEARCH
+		_mm_storeu_pd(xu, xu2);
+		_mm_storeu_pd(xv, xv2);
+#else
 		xu[0] = su[0];
 		xu[1] = su[1];
 		xv[0] = sv[0];
 		xv[1] = sv[1];
+#endif
 		/* constrained: the least circle of all points is the
 		 * answer when the boundary does not hide it */
 		if (n != FIND_UNSURE &&
