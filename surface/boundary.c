@@ -54,6 +54,20 @@
 
 /* ------------------------------------------------------------ geometry */
 
+/*
+ * fmin and fmax (a NaN argument gives the other one) inline: libm's are
+ * calls, and the crossing checks make hundreds of thousands of them.
+ */
+static inline double bmin(double a, double b)
+{
+	return a < b || isnan(b) ? a : b;
+}
+
+static inline double bmax(double a, double b)
+{
+	return a > b || isnan(b) ? a : b;
+}
+
 static double orient(const surf_point *p, uint32_t a, uint32_t b, uint32_t c)
 {
 	double pa[2] = { p[a].x, p[a].y };
@@ -71,8 +85,8 @@ static int sgn(double v)
 /* c lies on the closed segment a-b, given that a, b, c are collinear. */
 static int within(const surf_point *p, uint32_t a, uint32_t b, uint32_t c)
 {
-	return fmin(p[a].x, p[b].x) <= p[c].x && p[c].x <= fmax(p[a].x, p[b].x) &&
-	       fmin(p[a].y, p[b].y) <= p[c].y && p[c].y <= fmax(p[a].y, p[b].y);
+	return bmin(p[a].x, p[b].x) <= p[c].x && p[c].x <= bmax(p[a].x, p[b].x) &&
+	       bmin(p[a].y, p[b].y) <= p[c].y && p[c].y <= bmax(p[a].y, p[b].y);
 }
 
 /* The closed segments a-b and c-d have a point in common. */
@@ -120,50 +134,77 @@ static double dist2(const surf_point *p, uint32_t a, uint32_t b)
 
 /* --------------------------------------------------- polygon checking */
 
-/* Position of the first crossing in seq (0 if simple); *i < *j name the
- * segments, or the two positions of a repeated vertex (*rep = 1). */
+/* The bounding box of segment (a, b): x0, x1, y0, y1. */
+static void seg_box(const surf_point *p, uint32_t a, uint32_t b, double box[4])
+{
+	box[0] = bmin(p[a].x, p[b].x);
+	box[1] = bmax(p[a].x, p[b].x);
+	box[2] = bmin(p[a].y, p[b].y);
+	box[3] = bmax(p[a].y, p[b].y);
+}
+
+/*
+ * Position of the first crossing in seq (0 if simple); *i < *j name the
+ * segments, or the two positions of a repeated vertex (*rep = 1). The
+ * pairs are tried in order (i, then j), each first by its bounding boxes,
+ * which are made once (where there is no memory for them, for each pair).
+ */
 static int find_crossing(const surf_point *p, const uint32_t *seq, size_t h,
 			 size_t *ci, size_t *cj, int *rep)
 {
+	double *box = h > 3 ? malloc(4 * h * sizeof(*box)) : NULL;
 	size_t i, j;
+	int found = 0;
 
 	*rep = 0;
-	for (i = 0; i < h; i++) {
+	if (box)
+		for (i = 0; i < h; i++)
+			seg_box(p, seq[i], seq[(i + 1) % h], box + 4 * i);
+	for (i = 0; i < h && !found; i++) {
 		uint32_t a = seq[i], b = seq[(i + 1) % h];
-		double ax0 = fmin(p[a].x, p[b].x), ax1 = fmax(p[a].x, p[b].x);
-		double ay0 = fmin(p[a].y, p[b].y), ay1 = fmax(p[a].y, p[b].y);
+		double A[4];
 
+		seg_box(p, a, b, A);
 		for (j = i + 1; j < h; j++) {
 			uint32_t c = seq[j], d = seq[(j + 1) % h];
+			double tmp[4];
+			const double *B = box ? box + 4 * j : tmp;
 
 			if (c == a) {
-				*ci = i;
-				*cj = j;
 				*rep = 1;
-				return 1;
+				found = 1;
+				break;
 			}
-			if (fmax(p[c].x, p[d].x) < ax0 || fmin(p[c].x, p[d].x) > ax1 ||
-			    fmax(p[c].y, p[d].y) < ay0 || fmin(p[c].y, p[d].y) > ay1)
+			if (!box)
+				seg_box(p, c, d, tmp);
+			if (B[1] < A[0] || B[0] > A[1] || B[3] < A[2] || B[2] > A[3])
 				continue;
 			if (j == i + 1) {
-				if (seg_overlap(p, b, a, d) || (h == 3 && seg_overlap(p, a, b, d)))
-					goto found;
+				if (seg_overlap(p, b, a, d) || (h == 3 && seg_overlap(p, a, b, d))) {
+					found = 1;
+					break;
+				}
 				continue;
 			}
 			if (i == 0 && j == h - 1) {
-				if (seg_overlap(p, a, b, c))
-					goto found;
+				if (seg_overlap(p, a, b, c)) {
+					found = 1;
+					break;
+				}
 				continue;
 			}
-			if (seg_meet(p, a, b, c, d))
-				goto found;
+			if (seg_meet(p, a, b, c, d)) {
+				found = 1;
+				break;
+			}
+		}
+		if (found) {
+			*ci = i;
+			*cj = j;
 		}
 	}
-	return 0;
-found:
-	*ci = i;
-	*cj = j;
-	return 1;
+	free(box);
+	return found;
 }
 
 /* Orientation of a simple polygon: the sign at its lowest-leftmost vertex. */
@@ -206,8 +247,8 @@ static int classify_edges(const surf_point *p, const uint32_t *seq, size_t h,
 
 		if ((p[a].y > p[q].y) == (p[b].y > p[q].y)) {
 			if (p[a].y == p[q].y && p[b].y == p[q].y &&
-			    fmin(p[a].x, p[b].x) <= p[q].x &&
-			    p[q].x <= fmax(p[a].x, p[b].x))
+			    bmin(p[a].x, p[b].x) <= p[q].x &&
+			    p[q].x <= bmax(p[a].x, p[b].x))
 				return 0;
 			if ((p[a].x == p[q].x && p[a].y == p[q].y) ||
 			    (p[b].x == p[q].x && p[b].y == p[q].y))
@@ -245,7 +286,7 @@ static size_t slab_of(const bnd_slabs *sl, double y)
 {
 	double s = floor((y - sl->y0) / sl->dy);
 
-	return (size_t)fmax(0, fmin(s, (double)sl->ns - 1));
+	return (size_t)bmax(0, bmin(s, (double)sl->ns - 1));
 }
 
 static int slabs_build(bnd_slabs *sl, const surf_point *p, const uint32_t *seq,
@@ -257,8 +298,8 @@ static int slabs_build(bnd_slabs *sl, const surf_point *p, const uint32_t *seq,
 	sl->y0 = INFINITY;
 	sl->y1 = -INFINITY;
 	for (k = 0; k < h; k++) {
-		sl->y0 = fmin(sl->y0, p[seq[k]].y);
-		sl->y1 = fmax(sl->y1, p[seq[k]].y);
+		sl->y0 = bmin(sl->y0, p[seq[k]].y);
+		sl->y1 = bmax(sl->y1, p[seq[k]].y);
 	}
 	sl->ns = h;
 	sl->dy = (sl->y1 - sl->y0) / (double)sl->ns;
@@ -269,13 +310,13 @@ static int slabs_build(bnd_slabs *sl, const surf_point *p, const uint32_t *seq,
 		return -ENOMEM;
 	for (k = 0; k < h; k++) {
 		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
-		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb));
+		size_t s0 = slab_of(sl, bmin(ya, yb)), s1 = slab_of(sl, bmax(ya, yb));
 
 		total += s1 - s0 + 1;
 	}
 	for (k = 0; k < h; k++) {
 		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
-		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb)), s;
+		size_t s0 = slab_of(sl, bmin(ya, yb)), s1 = slab_of(sl, bmax(ya, yb)), s;
 
 		for (s = s0; s <= s1; s++)
 			sl->start[s + 1]++;
@@ -291,7 +332,7 @@ static int slabs_build(bnd_slabs *sl, const surf_point *p, const uint32_t *seq,
 	memcpy(fill, sl->start, sl->ns * sizeof(*fill));
 	for (k = 0; k < h; k++) {
 		double ya = p[seq[k]].y, yb = p[seq[(k + 1) % h]].y;
-		size_t s0 = slab_of(sl, fmin(ya, yb)), s1 = slab_of(sl, fmax(ya, yb)), s;
+		size_t s0 = slab_of(sl, bmin(ya, yb)), s1 = slab_of(sl, bmax(ya, yb)), s;
 
 		for (s = s0; s <= s1; s++)
 			sl->edge[fill[s]++] = (uint32_t)k;
@@ -330,15 +371,15 @@ typedef struct bnd_grid {
 static int grid_build(bnd_grid *g, const surf_point *p, const uint32_t *act,
 		      size_t n_act, double x0, double y0, double x1, double y1)
 {
-	double w = fmax(x1 - x0, 1e-300), hgt = fmax(y1 - y0, 1e-300);
+	double w = bmax(x1 - x0, 1e-300), hgt = bmax(y1 - y0, 1e-300);
 	size_t i, cells;
 
 	g->cell = sqrt(w * hgt / (double)n_act);
 	if (!(g->cell > 0) || !isfinite(g->cell))
-		g->cell = fmax(w, hgt);
-	g->nx = (size_t)fmin(w / g->cell, 4096.0) + 1;
-	g->ny = (size_t)fmin(hgt / g->cell, 4096.0) + 1;
-	g->cell = fmax(w / (double)g->nx, hgt / (double)g->ny) * (1 + 1e-9);
+		g->cell = bmax(w, hgt);
+	g->nx = (size_t)bmin(w / g->cell, 4096.0) + 1;
+	g->ny = (size_t)bmin(hgt / g->cell, 4096.0) + 1;
+	g->cell = bmax(w / (double)g->nx, hgt / (double)g->ny) * (1 + 1e-9);
 	if (!(g->cell > 0))
 		g->cell = 1;
 	g->x0 = x0;
@@ -349,8 +390,8 @@ static int grid_build(bnd_grid *g, const surf_point *p, const uint32_t *act,
 	if (!g->start || !g->item)
 		return -ENOMEM;
 	for (i = 0; i < n_act; i++) {
-		size_t cx = (size_t)fmin((p[act[i]].x - x0) / g->cell, (double)(g->nx - 1));
-		size_t cy = (size_t)fmin((p[act[i]].y - y0) / g->cell, (double)(g->ny - 1));
+		size_t cx = (size_t)bmin((p[act[i]].x - x0) / g->cell, (double)(g->nx - 1));
+		size_t cy = (size_t)bmin((p[act[i]].y - y0) / g->cell, (double)(g->ny - 1));
 
 		g->start[cy * g->nx + cx + 1]++;
 	}
@@ -363,8 +404,8 @@ static int grid_build(bnd_grid *g, const surf_point *p, const uint32_t *act,
 			return -ENOMEM;
 		memcpy(fill, g->start, cells * sizeof(*fill));
 		for (i = 0; i < n_act; i++) {
-			size_t cx = (size_t)fmin((p[act[i]].x - x0) / g->cell, (double)(g->nx - 1));
-			size_t cy = (size_t)fmin((p[act[i]].y - y0) / g->cell, (double)(g->ny - 1));
+			size_t cx = (size_t)bmin((p[act[i]].x - x0) / g->cell, (double)(g->nx - 1));
+			size_t cy = (size_t)bmin((p[act[i]].y - y0) / g->cell, (double)(g->ny - 1));
 
 			g->item[fill[cy * g->nx + cx]++] = act[i];
 		}
@@ -386,10 +427,10 @@ static void grid_range(const bnd_grid *g, double x0, double y0, double x1,
 	double a = floor((x0 - g->x0) / g->cell), b = floor((x1 - g->x0) / g->cell);
 	double c = floor((y0 - g->y0) / g->cell), d = floor((y1 - g->y0) / g->cell);
 
-	r[0] = (size_t)fmax(0, fmin(a, (double)g->nx - 1));
-	r[1] = (size_t)fmax(0, fmin(b, (double)g->nx - 1));
-	r[2] = (size_t)fmax(0, fmin(c, (double)g->ny - 1));
-	r[3] = (size_t)fmax(0, fmin(d, (double)g->ny - 1));
+	r[0] = (size_t)bmax(0, bmin(a, (double)g->nx - 1));
+	r[1] = (size_t)bmax(0, bmin(b, (double)g->nx - 1));
+	r[2] = (size_t)bmax(0, bmin(c, (double)g->ny - 1));
+	r[3] = (size_t)bmax(0, bmin(d, (double)g->ny - 1));
 }
 
 /* The nearest point to (x, y) and its squared distance. */
@@ -555,8 +596,8 @@ static int edge_clear(const bnd_ctx *c, uint32_t u, uint32_t v, size_t skip1,
 		      size_t skip2)
 {
 	const surf_point *p = c->p;
-	double x0 = fmin(p[u].x, p[v].x), x1 = fmax(p[u].x, p[v].x);
-	double y0 = fmin(p[u].y, p[v].y), y1 = fmax(p[u].y, p[v].y);
+	double x0 = bmin(p[u].x, p[v].x), x1 = bmax(p[u].x, p[v].x);
+	double y0 = bmin(p[u].y, p[v].y), y1 = bmax(p[u].y, p[v].y);
 	size_t k;
 
 	for (k = 0; k < c->h; k++) {
@@ -564,8 +605,8 @@ static int edge_clear(const bnd_ctx *c, uint32_t u, uint32_t v, size_t skip1,
 
 		if (k == skip1 || k == skip2)
 			continue;
-		if (fmax(p[a].x, p[b].x) < x0 || fmin(p[a].x, p[b].x) > x1 ||
-		    fmax(p[a].y, p[b].y) < y0 || fmin(p[a].y, p[b].y) > y1)
+		if (bmax(p[a].x, p[b].x) < x0 || bmin(p[a].x, p[b].x) > x1 ||
+		    bmax(p[a].y, p[b].y) < y0 || bmin(p[a].y, p[b].y) > y1)
 			continue;
 		if (a == u || a == v || b == u || b == v) {
 			uint32_t s = (a == u || a == v) ? a : b;
@@ -591,12 +632,12 @@ static int through_empty(const bnd_ctx *c, uint32_t a, uint32_t b)
 {
 	const surf_point *p = c->p;
 	double len = sqrt(dist2(p, a, b));
-	double step = 0.2 * fmin(c->spacing[a], c->spacing[b]);
+	double step = 0.2 * bmin(c->spacing[a], c->spacing[b]);
 	size_t k, m;
 
-	if (!(step > 0) || len < 1.5 * BND_EMPTY_FACTOR * fmin(c->spacing[a], c->spacing[b]))
+	if (!(step > 0) || len < 1.5 * BND_EMPTY_FACTOR * bmin(c->spacing[a], c->spacing[b]))
 		return 0;
-	m = (size_t)fmin(ceil(len / step), 20000.0);
+	m = (size_t)bmin(ceil(len / step), 20000.0);
 	for (k = 1; k < m; k++) {
 		double t = (double)k / (double)m, d2;
 		double x = p[a].x + t * (p[b].x - p[a].x);
@@ -638,9 +679,9 @@ static int blocks_build(bnd_blocks *b, const bnd_ctx *c, double x0, double y0,
 		return -ENOMEM;
 	}
 #define BLOCK_OF(q)                                                             \
-	((size_t)fmax(0, fmin(floor((c->p[q].y - y0) / b->bh), b->rows - 1.0)) *   \
+	((size_t)bmax(0, bmin(floor((c->p[q].y - y0) / b->bh), b->rows - 1.0)) *   \
 		 b->cols +                                                          \
-	 (size_t)fmax(0, fmin(floor((c->p[q].x - x0) / b->bw), b->cols - 1.0)))
+	 (size_t)bmax(0, bmin(floor((c->p[q].x - x0) / b->bw), b->cols - 1.0)))
 	for (i = 0; i < c->n_act; i++)
 		b->start[BLOCK_OF(c->act[i]) + 1]++;
 	for (i = 0; i < nb; i++)
@@ -1016,10 +1057,10 @@ static int tri_empty(const bnd_ctx *c, uint32_t a, uint32_t b, uint32_t q,
 	const surf_point *p = c->p;
 	size_t r[4], i, j, k;
 
-	grid_range(&c->g, fmin(p[a].x, fmin(p[b].x, p[q].x)),
-		   fmin(p[a].y, fmin(p[b].y, p[q].y)),
-		   fmax(p[a].x, fmax(p[b].x, p[q].x)),
-		   fmax(p[a].y, fmax(p[b].y, p[q].y)), r);
+	grid_range(&c->g, bmin(p[a].x, bmin(p[b].x, p[q].x)),
+		   bmin(p[a].y, bmin(p[b].y, p[q].y)),
+		   bmax(p[a].x, bmax(p[b].x, p[q].x)),
+		   bmax(p[a].y, bmax(p[b].y, p[q].y)), r);
 	for (j = r[2]; j <= r[3]; j++)
 		for (i = r[0]; i <= r[1]; i++) {
 			size_t cell = j * c->g.nx + i;
@@ -1051,7 +1092,7 @@ static uint32_t dig_point(const bnd_ctx *c, size_t i, uint32_t a, uint32_t b)
 {
 	const surf_point *p = c->p;
 	double mx = 0.5 * (p[a].x + p[b].x), my = 0.5 * (p[a].y + p[b].y);
-	double rad = fmax(sqrt(dist2(p, a, b)), 2 * c->spacing[a]);
+	double rad = bmax(sqrt(dist2(p, a, b)), 2 * c->spacing[a]);
 	double cosv[BND_CANDIDATES];
 	uint32_t cand[BND_CANDIDATES], hit;
 	size_t r[4], x, y, k, m = 0;
@@ -1191,11 +1232,42 @@ static int cmp_key(const void *x, const void *y)
 	return (a->i > b->i) - (a->i < b->i);
 }
 
-static int cmp_double(const void *x, const void *y)
+/*
+ * The k-th smallest of a[0..n-1] (k < n; reorders a): Hoare's selection,
+ * the value a sort would put at a[k].
+ */
+static double kth_smallest(double *a, size_t n, size_t k)
 {
-	double a = *(const double *)x, b = *(const double *)y;
+	size_t lo = 0, hi = n - 1;
 
-	return (a > b) - (a < b);
+	while (lo < hi) {
+		const double x = a[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+
+		do {
+			while (a[i] < x)
+				i++;
+			while (x < a[j])
+				j--;
+			if (i <= j) {
+				const double t = a[i];
+
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		} while (i <= j);
+		if (j < k && k < i)
+			break; /* a[k] is in place: all between j and i equal x */
+		if (k <= j)
+			hi = j;
+		else
+			lo = i;
+	}
+	return a[k];
 }
 
 /* `sorted` holds the active points in x, y order. */
@@ -1243,8 +1315,8 @@ static void default_grid(size_t n, unsigned *rows, unsigned *cols)
 {
 	double f = sqrt((double)n / 2000.0);
 
-	*rows = (unsigned)fmax(2, lround(35 * f));
-	*cols = (unsigned)fmax(2, lround(40 * f));
+	*rows = (unsigned)bmax(2, lround(35 * f));
+	*cols = (unsigned)bmax(2, lround(40 * f));
 }
 
 /*
@@ -1376,10 +1448,10 @@ int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 	for (k = 0; k < c.n_act; k++) {
 		const surf_point *q = &pts[c.act[k]];
 
-		x0 = fmin(x0, q->x);
-		y0 = fmin(y0, q->y);
-		x1 = fmax(x1, q->x);
-		y1 = fmax(y1, q->y);
+		x0 = bmin(x0, q->x);
+		y0 = bmin(y0, q->y);
+		x1 = bmax(x1, q->x);
+		y1 = bmax(y1, q->y);
 	}
 	rc = SURF_E_COLLINEAR;
 	for (k = 2; k < c.n_act; k++)
@@ -1400,8 +1472,7 @@ int surf_boundary_generate(const surf_point *pts, size_t n_pts,
 			goto err_free;
 		for (k = 0; k < c.n_act; k++)
 			tmp[k] = c.spacing[c.act[k]] = grid_spacing(&c.g, pts, c.act[k]);
-		qsort(tmp, c.n_act, sizeof(*tmp), cmp_double);
-		c.s_med = tmp[c.n_act / 2];
+		c.s_med = kth_smallest(tmp, c.n_act, c.n_act / 2);
 		c.rep->spacing = c.s_med;
 		free(tmp);
 	}
@@ -1628,13 +1699,6 @@ typedef struct lbl_grid {
 	unsigned char *ok; /* per vertex and forward direction */
 } lbl_grid;
 
-static int cmp_dbl(const void *x, const void *y)
-{
-	double a = *(const double *)x, b = *(const double *)y;
-
-	return (a > b) - (a < b);
-}
-
 /* The upper median of v[0..n-1] (n >= 1), reordering v (insertion sort:
  * n is at most 25). */
 static double lbl_median(double *v, size_t n)
@@ -1657,12 +1721,14 @@ static int lbl_jumps(lbl_grid *g, const surf_point *pts, double factor,
 	size_t W = g->W, H = g->H, v, n_all = 0;
 	double *len = malloc(W * H * 4 * sizeof(*len));
 	double *all = malloc(W * H * 4 * sizeof(*all));
+	double *rmin = malloc(W * H * 4 * sizeof(*rmin));
 	double win[(2 * LBL_WIN + 1) * (2 * LBL_WIN + 1)];
 	int k;
 
-	if (!len || !all) {
+	if (!len || !all || !rmin) {
 		free(len);
 		free(all);
+		free(rmin);
 		return -ENOMEM;
 	}
 	for (v = 0; v < W * H; v++) {
@@ -1691,36 +1757,72 @@ static int lbl_jumps(lbl_grid *g, const surf_point *pts, double factor,
 		}
 	}
 	if (n_all) {
-		qsort(all, n_all, sizeof(*all), cmp_dbl);
-		rep->spacing = all[n_all / 2];
+		rep->spacing = kth_smallest(all, n_all, n_all / 2);
 	}
 	if (factor > 0) {
+		/*
+		 * The minimum of each pair's window, separably: along the
+		 * rows into rmin, then down the columns into all (free now).
+		 * It bounds the window's median from below, so a pair within
+		 * factor of it is not cut, and most need no window at all.
+		 */
+		double *wmn = all;
+
+		for (v = 0; v < W * H; v++) {
+			const long c0 = (long)(v % W), ca = c0 > LBL_WIN ? c0 - LBL_WIN : 0;
+			const long cb = c0 + LBL_WIN < (long)W ? c0 + LBL_WIN : (long)W - 1;
+
+			for (k = 0; k < 4; k++) {
+				double m = INFINITY;
+				long c;
+
+				for (c = ca; c <= cb; c++) {
+					const double e = len[(v - (size_t)(c0 - c)) * 4 + (size_t)k];
+
+					m = e >= 0 && e < m ? e : m;
+				}
+				rmin[v * 4 + (size_t)k] = m;
+			}
+		}
+		for (v = 0; v < W * H; v++) {
+			const long r0 = (long)(v / W), ra = r0 > LBL_WIN ? r0 - LBL_WIN : 0;
+			const long rb = r0 + LBL_WIN < (long)H ? r0 + LBL_WIN : (long)H - 1;
+
+			for (k = 0; k < 4; k++) {
+				double m = INFINITY;
+				long r;
+
+				for (r = ra; r <= rb; r++) {
+					const double e = rmin[((size_t)r * W + v % W) * 4 + (size_t)k];
+
+					m = e < m ? e : m;
+				}
+				wmn[v * 4 + (size_t)k] = m;
+			}
+		}
 		for (v = 0; v < W * H; v++) {
 			long c0 = (long)(v % W), r0 = (long)(v / W);
 
 			for (k = 0; k < 4; k++) {
-				double d = len[v * 4 + (size_t)k], wmin;
+				double d = len[v * 4 + (size_t)k];
+				const long ra = r0 > LBL_WIN ? r0 - LBL_WIN : 0;
+				const long rb = r0 + LBL_WIN < (long)H ? r0 + LBL_WIN : (long)H - 1;
+				const long ca = c0 > LBL_WIN ? c0 - LBL_WIN : 0;
+				const long cb = c0 + LBL_WIN < (long)W ? c0 + LBL_WIN : (long)W - 1;
 				size_t nw = 0;
 				long r, c;
 
-				if (d < 0)
+				if (d < 0 || !(d > factor * wmn[v * 4 + (size_t)k]))
 					continue;
-				for (r = r0 - LBL_WIN; r <= r0 + LBL_WIN; r++)
-					for (c = c0 - LBL_WIN; c <= c0 + LBL_WIN; c++) {
-						double e;
+				/* the window, clipped to the grid */
+				for (r = ra; r <= rb; r++)
+					for (c = ca; c <= cb; c++) {
+						const double e = len[((size_t)r * W + (size_t)c) * 4 + (size_t)k];
 
-						if (r < 0 || c < 0 || r >= (long)H || c >= (long)W)
-							continue;
-						e = len[((size_t)r * W + (size_t)c) * 4 + (size_t)k];
 						if (e >= 0)
 							win[nw++] = e;
 					}
-				/* the window's minimum bounds its median
-				 * from below: most pairs pass without sorting */
-				for (wmin = INFINITY, r = 0; r < (long)nw; r++)
-					wmin = fmin(wmin, win[r]);
-				if (d > factor * wmin &&
-				    d > factor * lbl_median(win, nw)) {
+				if (d > factor * lbl_median(win, nw)) {
 					g->ok[v * 4 + (size_t)k] = 0;
 					rep->n_cut++;
 				}
@@ -1729,6 +1831,7 @@ static int lbl_jumps(lbl_grid *g, const surf_point *pts, double factor,
 	}
 	free(len);
 	free(all);
+	free(rmin);
 	return 0;
 }
 
