@@ -2315,6 +2315,7 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 		if (fabs(pts[i].x) > SURF_MCLAIN_MAX_COORD ||
 		    fabs(pts[i].y) > SURF_MCLAIN_MAX_COORD)
 			return -ERANGE;
+		m->used[n++] = (uint32_t)i; /* duplicates are taken out below */
 	}
 
 	/* the (empty) line table doubles as the dedup table: 2 (tmask + 1)
@@ -2322,8 +2323,8 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 	dsize = surf_pow2(2 * (n_pts ? n_pts : 1));
 	n_dups = surf_dedup(pts, n_pts, m->flag, (uint32_t *)m->table,
 			    dsize - 1, m->dup_of);
-	for (size_t i = 0; i < (dsize + 1) / 2; i++)
-		m->table[i] = LINE_EMPTY;
+	/* LINE_EMPTY is all ones */
+	memset(m->table, 0xff, (dsize + 1) / 2 * sizeof(*m->table));
 	if (n_dups) {
 		for (size_t i = 0; i < n_pts; i++) {
 			if (m->dup_of[i] == SURF_NONE)
@@ -2341,9 +2342,12 @@ int surf_mclain_run(surf_mclain *m, const surf_point *pts, size_t n_pts,
 			return SURF_E_DUPLICATE;
 	}
 
-	for (size_t i = 0; i < n_pts; i++)
-		if (m->flag[i] == PF_USE)
-			m->used[n++] = (uint32_t)i;
+	if (n_dups) {
+		n = 0;
+		for (size_t i = 0; i < n_pts; i++)
+			if (m->flag[i] == PF_USE)
+				m->used[n++] = (uint32_t)i;
+	}
 	m->constrained = opts->boundary != NULL;
 	if (m->constrained) {
 		size_t k = 0;
