@@ -81,6 +81,11 @@ enum {
  * cannot happen with exact predicates; kept as a guard, never a crash. */
 #define ERR_INTERNAL (-EDOM)
 
+/* the fast path's larger box: radius FAST_G2 |uv|, at least FAST_R2 mean
+ * point spacings */
+#define FAST_G2 1.4
+#define FAST_R2 1.5
+
 typedef struct box {
 	int i0, i1, j0, j1; /* inclusive cell ranges; empty when i0 > i1 */
 } box;
@@ -108,6 +113,7 @@ struct surf_mclain {
 	double gxm, gym; /* gx - 1, gy - 1 */
 	double cw2, ch2; /* cw^2, ch^2 */
 	int cell_tests;  /* ix, iy > 0: a 2-D grid, cells can be skipped */
+	double fast_r2; /* the larger box's least radius */
 	/* Cells are stored by tiles of 8 x 8 (tile rows of tiles, row-major
 	 * inside a tile): neighbours in the plane stay near in memory, which
 	 * keeps a growing front within few pages. tshift 0: plain rows. */
@@ -418,6 +424,7 @@ static void grid_setup(surf_mclain *m, const surf_point *pts, size_t n)
 	m->ch = m->iy > 0.0 ? 1.0 / m->iy : 0.0;
 	m->cell_tests = m->ix > 0.0 && m->iy > 0.0;
 	m->cw2 = m->cw * m->cw;
+	m->fast_r2 = FAST_R2 * sqrt(m->cw * m->ch / 3.0);
 	m->ch2 = m->ch * m->ch;
 	/* tiles only when both sides have 8 cells: the padding then stays
 	 * below gx gy + 127 (and plain rows if it would not fit); and only
@@ -1178,6 +1185,7 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 
 #if HAVE_KEY_SEARCH
 #define FIND_GENERAL (SIZE_MAX - 1)
+#define FIND_RETRY (SIZE_MAX - 2)
 /* The fast path's expected circle: centre FAST_F |uv| left of the
  * midpoint, radius FAST_G |uv| (tuned by A/B runs at 2k: 0.30 and 0.70
  * beat 0.20 to 0.50 and 0.50 to 1.0) */
@@ -1185,6 +1193,8 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 #define FAST_G 0.70
 /* at most this many cells for the second read, else the general search */
 #define FAST_MAX_CELLS 30
+/* at most this many cells of halfplane_box for find_points_side */
+#define FAST_SIDE_CELLS 60
 
 /*
  * The cells of the part left of u->v (and on it) of the disc (cx, cy, r),
@@ -1225,6 +1235,52 @@ static ALWAYS_INLINE box left_cells(const surf_mclain *m, const double *pu,
 	b.i1 = _mm_cvtsi128_si32(hi_);
 	b.j1 = _mm_cvtsi128_si32(_mm_srli_si128(hi_, 4));
 	return b;
+}
+
+/*
+ * The fast path when the first box holds no point left of the line (a
+ * hull line, mostly): the cells of halfplane_box, which hold every point
+ * left of the line, less those of each row wholly right of it, when they
+ * are few (its points read before are not left of the line and change
+ * nothing); then the answer is complete. Returns as find_points_fast, or
+ * FIND_RETRY when the cells are too many (the caller then tries a larger
+ * box around the expected circle).
+ */
+static size_t find_points_side(surf_mclain *m, search *s)
+{
+	box h = halfplane_box(m, s->pu, s->pv);
+	uint32_t b;
+	double ox, oy;
+
+	if (h.i0 <= h.i1 && h.j0 <= h.j1) {
+		if ((h.i1 - h.i0 + 1) * (h.j1 - h.j0 + 1) > FAST_SIDE_CELLS)
+			return FIND_RETRY;
+		/* the side of the cell corner furthest left, as in
+		 * find_points_in */
+		ox = dsel(s->dy < 0.0, 1.01, -0.01);
+		oy = dsel(s->dx > 0.0, 1.01, -0.01);
+		s->hp_k = s->dx * (m->y0 + oy * m->ch - s->pu[1]) -
+			  s->dy * (m->x0 + ox * m->cw - s->pu[0]);
+		s->hp_a = -s->dy * m->cw;
+		s->hp_b = s->dx * m->ch;
+		for (int j = h.j0; j <= h.j1; j++) {
+			double hr = s->hp_k + s->hp_b * j;
+			int a = h.i0, e = h.i1;
+
+			while (a <= e && hr + s->hp_a * a < 0.0)
+				a++;
+			while (e > a && hr + s->hp_a * e < 0.0)
+				e--;
+			scan_run_key(m, s, a, e, j);
+		}
+	}
+	b = key_best(s);
+	if (!key_certain(s, b == SURF_NONE ? NULL : m->xy + 2 * (size_t)b))
+		return FIND_UNSURE;
+	if (b == SURF_NONE)
+		return 0;
+	m->ties[0] = b;
+	return 1;
 }
 
 /*
@@ -1279,8 +1335,26 @@ static ALWAYS_INLINE size_t find_points_fast(surf_mclain *m, const double *pu,
 			scan_run_key(m, &s, bb.i0, bb.i1, j);
 	}
 	b = key_best(&s);
-	if (b == SURF_NONE)
-		return FIND_GENERAL;
+	if (b == SURF_NONE) {
+		size_t r = find_points_side(m, &s);
+
+		if (r != FIND_RETRY)
+			return r;
+		/* a larger box: its points read before are not left of the
+		 * line and change nothing */
+		bb = left_cells(m, pu, pv, s.dx, s.dy,
+				0.5 * (pu[0] + pv[0]) - FAST_F * s.dy,
+				0.5 * (pu[1] + pv[1]) + FAST_F * s.dx,
+				dmax(FAST_G2 * len, m->fast_r2),
+				FAST_F * (s.dx * s.dx + s.dy * s.dy), 0.0);
+		if ((bb.i1 - bb.i0 + 1) * (bb.j1 - bb.j0 + 1) > FAST_MAX_CELLS)
+			return FIND_GENERAL;
+		for (int j = bb.j0; j <= bb.j1; j++)
+			scan_run_key(m, &s, bb.i0, bb.i1, j);
+		b = key_best(&s);
+		if (b == SURF_NONE)
+			return FIND_GENERAL;
+	}
 	pb = m->xy + 2 * (size_t)b;
 	orient = s.dx * (pb[1] - pu[1]) - s.dy * (pb[0] - pu[0]);
 	if (!circle_of(pu, pv, pb, orient, &ccx, &ccy, &cr, &cm))
