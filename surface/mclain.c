@@ -1187,10 +1187,10 @@ static ALWAYS_INLINE size_t find_points_in(surf_mclain *m, uint32_t u,
 #define FIND_GENERAL (SIZE_MAX - 1)
 #define FIND_RETRY (SIZE_MAX - 2)
 /* The fast path's expected circle: centre FAST_F |uv| left of the
- * midpoint, radius FAST_G |uv| (tuned by A/B runs at 2k: 0.30 and 0.70
- * beat 0.20 to 0.50 and 0.50 to 1.0) */
-#define FAST_F 0.30
-#define FAST_G 0.70
+ * midpoint, radius FAST_G |uv| (tuned by A/B runs at 2k: 0.50 and 0.65
+ * against centres 0.2 to 0.6 and radii 0.5 to 1.0) */
+#define FAST_F 0.50
+#define FAST_G 0.65
 /* at most this many cells for the second read, else the general search */
 #define FAST_MAX_CELLS 30
 /* at most this many cells of halfplane_box for find_points_side */
