@@ -143,11 +143,139 @@ static void seg_box(const surf_point *p, uint32_t a, uint32_t b, double box[4])
 	box[3] = bmax(p[a].y, p[b].y);
 }
 
+/* Are the boxes of two segments apart (find_crossing's first test)? */
+static int boxes_apart(const double *A, const double *B)
+{
+	return B[1] < A[0] || B[0] > A[1] || B[3] < A[2] || B[2] > A[3];
+}
+
+/*
+ * Do segments i < j of seq (boxes not apart, no repeated vertex between
+ * them) cross? Neighbours in the sequence share their vertex, so for them
+ * it is whether they overlap beyond it.
+ */
+static int pair_meets(const surf_point *p, const uint32_t *seq, size_t h,
+		      size_t i, size_t j)
+{
+	const uint32_t a = seq[i], b = seq[(i + 1) % h];
+	const uint32_t c = seq[j], d = seq[(j + 1) % h];
+
+	if (j == i + 1)
+		return seg_overlap(p, b, a, d) || (h == 3 && seg_overlap(p, a, b, d));
+	if (i == 0 && j == h - 1)
+		return seg_overlap(p, a, b, c);
+	return seg_meet(p, a, b, c, d);
+}
+
+static int cmp_u32(const void *x, const void *y)
+{
+	const uint32_t a = *(const uint32_t *)x, b = *(const uint32_t *)y;
+
+	return (a > b) - (a < b);
+}
+
+/*
+ * Is seq surely simple? 1 when no vertex repeats and no two segments
+ * cross, found through a uniform grid of about h cells (two segments whose
+ * boxes overlap share a cell); 0 when something crosses or this could not
+ * tell (no memory, coordinates not finite, segments far longer than the
+ * cells): then the ordered scan decides.
+ */
+static int surely_simple(const surf_point *p, const uint32_t *seq, size_t h,
+			 const double *box)
+{
+	const size_t cap = 16 * h;
+	uint32_t *sorted = malloc(h * sizeof(*sorted));
+	size_t *start = NULL, i, k, n_ent = 0, nx, ny;
+	uint32_t *ent = NULL;
+	double x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3], cs;
+	int ok = 0;
+
+	if (!sorted)
+		return 0;
+	memcpy(sorted, seq, h * sizeof(*sorted));
+	qsort(sorted, h, sizeof(*sorted), cmp_u32);
+	for (i = 1; i < h; i++)
+		if (sorted[i] == sorted[i - 1])
+			goto out;
+	for (i = 0; i < h; i++) {
+		const double *B = box + 4 * i;
+
+		if (!isfinite(B[0]) || !isfinite(B[1]) || !isfinite(B[2]) || !isfinite(B[3]))
+			goto out;
+		x0 = bmin(x0, B[0]);
+		x1 = bmax(x1, B[1]);
+		y0 = bmin(y0, B[2]);
+		y1 = bmax(y1, B[3]);
+	}
+	cs = sqrt((x1 - x0) * (y1 - y0) / (double)h);
+	if (!(cs > 0))
+		cs = bmax(x1 - x0, y1 - y0) / (double)h;
+	if (!(cs > 0) || !isfinite(cs))
+		goto out;
+	nx = (size_t)bmin((x1 - x0) / cs, 4.0 * (double)h) + 1;
+	ny = (size_t)bmin((y1 - y0) / cs, 4.0 * (double)h) + 1;
+	start = calloc(nx * ny + 1, sizeof(*start));
+	ent = malloc(cap * sizeof(*ent));
+	if (!start || !ent)
+		goto out;
+#define CELL_RANGE(B, ax, bx, ay, by)                                                     \
+	do {                                                                              \
+		ax = (size_t)bmin(bmax(((B)[0] - x0) / cs, 0), (double)(nx - 1));         \
+		bx = (size_t)bmin(bmax(((B)[1] - x0) / cs, 0), (double)(nx - 1));         \
+		ay = (size_t)bmin(bmax(((B)[2] - y0) / cs, 0), (double)(ny - 1));         \
+		by = (size_t)bmin(bmax(((B)[3] - y0) / cs, 0), (double)(ny - 1));         \
+	} while (0)
+	/* the entries per cell counted, then placed (cell by cell, segments in order) */
+	for (i = 0; i < h; i++) {
+		size_t ax, bx, ay, by, cx, cy;
+
+		CELL_RANGE(box + 4 * i, ax, bx, ay, by);
+		if ((bx - ax + 1) * (by - ay + 1) > cap - n_ent)
+			goto out;
+		n_ent += (bx - ax + 1) * (by - ay + 1);
+		for (cy = ay; cy <= by; cy++)
+			for (cx = ax; cx <= bx; cx++)
+				start[cy * nx + cx + 1]++;
+	}
+	for (k = 0; k < nx * ny; k++)
+		start[k + 1] += start[k];
+	for (i = 0; i < h; i++) {
+		size_t ax, bx, ay, by, cx, cy;
+
+		CELL_RANGE(box + 4 * i, ax, bx, ay, by);
+		for (cy = ay; cy <= by; cy++)
+			for (cx = ax; cx <= bx; cx++)
+				ent[start[cy * nx + cx]++] = (uint32_t)i;
+	}
+#undef CELL_RANGE
+	/* start[k] is now the end of cell k; cell k begins at start[k - 1] */
+	for (k = 0; k < nx * ny; k++) {
+		const size_t e0 = k ? start[k - 1] : 0, e1 = start[k];
+		size_t s, t;
+
+		for (s = e0; s < e1; s++)
+			for (t = s + 1; t < e1; t++) {
+				const size_t a = ent[s], b = ent[t];
+
+				if (!boxes_apart(box + 4 * a, box + 4 * b) &&
+				    pair_meets(p, seq, h, a, b))
+					goto out;
+			}
+	}
+	ok = 1;
+out:
+	free(sorted);
+	free(start);
+	free(ent);
+	return ok;
+}
+
 /*
  * Position of the first crossing in seq (0 if simple); *i < *j name the
- * segments, or the two positions of a repeated vertex (*rep = 1). The
- * pairs are tried in order (i, then j), each first by its bounding boxes,
- * which are made once (where there is no memory for them, for each pair).
+ * segments, or the two positions of a repeated vertex (*rep = 1). A
+ * polygon the grid shows simple needs no more; otherwise the pairs are
+ * tried in order (i, then j), each first by its bounding boxes.
  */
 static int find_crossing(const surf_point *p, const uint32_t *seq, size_t h,
 			 size_t *ci, size_t *cj, int *rep)
@@ -157,43 +285,30 @@ static int find_crossing(const surf_point *p, const uint32_t *seq, size_t h,
 	int found = 0;
 
 	*rep = 0;
-	if (box)
+	if (box) {
 		for (i = 0; i < h; i++)
 			seg_box(p, seq[i], seq[(i + 1) % h], box + 4 * i);
+		if (surely_simple(p, seq, h, box)) {
+			free(box);
+			return 0;
+		}
+	}
 	for (i = 0; i < h && !found; i++) {
-		uint32_t a = seq[i], b = seq[(i + 1) % h];
 		double A[4];
 
-		seg_box(p, a, b, A);
+		seg_box(p, seq[i], seq[(i + 1) % h], A);
 		for (j = i + 1; j < h; j++) {
-			uint32_t c = seq[j], d = seq[(j + 1) % h];
 			double tmp[4];
 			const double *B = box ? box + 4 * j : tmp;
 
-			if (c == a) {
+			if (seq[j] == seq[i]) {
 				*rep = 1;
 				found = 1;
 				break;
 			}
 			if (!box)
-				seg_box(p, c, d, tmp);
-			if (B[1] < A[0] || B[0] > A[1] || B[3] < A[2] || B[2] > A[3])
-				continue;
-			if (j == i + 1) {
-				if (seg_overlap(p, b, a, d) || (h == 3 && seg_overlap(p, a, b, d))) {
-					found = 1;
-					break;
-				}
-				continue;
-			}
-			if (i == 0 && j == h - 1) {
-				if (seg_overlap(p, a, b, c)) {
-					found = 1;
-					break;
-				}
-				continue;
-			}
-			if (seg_meet(p, a, b, c, d)) {
+				seg_box(p, seq[j], seq[(j + 1) % h], tmp);
+			if (!boxes_apart(A, B) && pair_meets(p, seq, h, i, j)) {
 				found = 1;
 				break;
 			}
