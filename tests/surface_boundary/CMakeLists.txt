@@ -13,6 +13,12 @@ endforeach()
 add_test(NAME surface.boundary.fixture_back
   COMMAND test_surface_boundary fixture_back ${STATION_SOURCE_DIR}/fixtures/points/back_2000/A)
 
+# The self-intersection check's grid against the ordered scan (the test
+# compiles surface/boundary.c itself to reach its static functions).
+add_executable(test_surface_crossing crossing.c)
+target_link_libraries(test_surface_crossing PRIVATE surface m)
+add_test(NAME surface.boundary.crossing_grid COMMAND test_surface_crossing 20000)
+
 # Not a test: `bench_surface_boundary fixtures/points/back_2000/A` prints the
 # time of each boundary method.
 add_executable(bench_surface_boundary bench_boundary.c lattice.c)
