@@ -909,6 +909,27 @@ static void links_job(void *arg, unsigned k)
 	}
 }
 
+/*
+ * Has label (r, c) a grid neighbour that probe would try: on the grid,
+ * unlabelled, with a projector ray?
+ */
+static int has_open_side(const rec_session *s, int r, int c)
+{
+	int k;
+
+	for (k = 0; k < 4; k++) {
+		const int rr = r + nb4[k][0], cc = c + nb4[k][1];
+		size_t l;
+
+		if (rr < 0 || rr >= s->rows || cc < 0 || cc >= s->cols)
+			continue;
+		l = (size_t)rr * s->cols + cc;
+		if (s->label_dot[l] < 0 && s->pray_ok[l])
+			return 1;
+	}
+	return 0;
+}
+
 /* Breadth-first growth over the grid from the dots already in the queue. */
 static void grow(rec_session *s, size_t head, size_t tail)
 {
@@ -968,8 +989,11 @@ int rec_label_run(rec_session *s, char *err, size_t err_len)
 		tail = 0;
 		for (i = 0; i < s->n_dots; i++)
 			if (s->dots[i].row >= 0) {
-				s->queue[tail++] = (uint32_t)i;
 				before++;
+				/* a probe toward a taken label returns at once, and
+				 * growth only adds labels: only open sides matter */
+				if (has_open_side(s, s->dots[i].row, s->dots[i].col))
+					s->queue[tail++] = (uint32_t)i;
 			}
 		grow(s, 0, tail);
 		for (i = 0; i < s->n_dots; i++)
