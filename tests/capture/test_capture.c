@@ -18,19 +18,10 @@
 
 #include "capture/capture.h"
 #include "capture/internal.h"
+#include "tests/check.h"
 
 static int failures;
 
-#define CHECK(c, ...)                                                      \
-	do {                                                               \
-		if (!(c)) {                                                \
-			fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, \
-				__LINE__, #c);                             \
-			fprintf(stderr, __VA_ARGS__);                      \
-			fprintf(stderr, "\n");                             \
-			failures++;                                        \
-		}                                                          \
-	} while (0)
 
 /* ---- fake clock ---- */
 
@@ -229,30 +220,30 @@ static void check_result(struct rig *r, const cap_sequence_config *sc,
 	const cap_sequence_timing *t = &res->timing;
 	int64_t ds = t->dots_exposure_start_ns, as = t->ambient_exposure_start_ns;
 
-	CHECK(same_image(&res->dots, &g_dots), "dot frame is not dots.png (a mixed or ambient frame)");
-	CHECK(same_image(&res->ambient, &g_amb), "ambient frame is not ambient.png");
-	CHECK(ds >= t->projector_on_ns + (int64_t)sc->settle_ms * 1000000,
+	CHECK_COUNT(same_image(&res->dots, &g_dots), "dot frame is not dots.png (a mixed or ambient frame)");
+	CHECK_COUNT(same_image(&res->ambient, &g_amb), "ambient frame is not ambient.png");
+	CHECK_COUNT(ds >= t->projector_on_ns + (int64_t)sc->settle_ms * 1000000,
 	      "dot exposure %lld starts before on %lld + settle %d ms",
 	      (long long)ds, (long long)t->projector_on_ns, sc->settle_ms);
-	CHECK(ds + exposure_ns <= t->projector_off_ns,
+	CHECK_COUNT(ds + exposure_ns <= t->projector_off_ns,
 	      "dot exposure ends %lld after off %lld",
 	      (long long)(ds + exposure_ns), (long long)t->projector_off_ns);
-	CHECK(cap_projector_on_fraction(r->proj, ds, ds + exposure_ns) == 1.0,
+	CHECK_COUNT(cap_projector_on_fraction(r->proj, ds, ds + exposure_ns) == 1.0,
 	      "projector not on throughout the dot exposure");
-	CHECK(cap_projector_on_fraction(r->proj, as, as + exposure_ns) == 0.0,
+	CHECK_COUNT(cap_projector_on_fraction(r->proj, as, as + exposure_ns) == 0.0,
 	      "projector not off throughout the ambient exposure");
-	CHECK(as + exposure_ns <= t->projector_on_ns, "ambient exposure overlaps the switch-on");
+	CHECK_COUNT(as + exposure_ns <= t->projector_on_ns, "ambient exposure overlaps the switch-on");
 	/* no frame waited for in vain: the first usable one starts within a
 	 * period of on + settle (two when its start is estimated) */
 	int64_t period = (int64_t)(1e9 / r->fps + 0.5);
 	int64_t bound = (int64_t)sc->settle_ms * 1000000 + exposure_ns +
 			(t->exposure_estimated ? 2 : 1) * period + 1000000;
 	if (sc->n_average <= 1)
-		CHECK(t->projector_off_ns - t->projector_on_ns <= bound,
+		CHECK_COUNT(t->projector_off_ns - t->projector_on_ns <= bound,
 		      "on for %lld ns, bound %lld", (long long)(t->projector_off_ns - t->projector_on_ns),
 		      (long long)bound);
-	CHECK(!cap_projector_get(r->proj), "projector left on");
-	CHECK(t->dots_sequence > t->ambient_sequence, "frame order");
+	CHECK_COUNT(!cap_projector_get(r->proj), "projector left on");
+	CHECK_COUNT(t->dots_sequence > t->ambient_sequence, "frame order");
 }
 
 /* ---- sequence ---- */
@@ -287,17 +278,17 @@ static void seq_sweep(int depth)
 				/* shift the sequence start against the frame grid */
 				r.fk.now += period * phase / 7 + phase * 1000;
 				rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-				CHECK(rc == 0, "fps %g settle %d phase %d: %s", fps[i],
+				CHECK_COUNT(rc == 0, "fps %g settle %d phase %d: %s", fps[i],
 				      settle[j], phase, res.error);
 				if (rc == 0) {
 					check_result(&r, &sc, &res, exp_us * 1000);
-					CHECK(res.timing.exposure_estimated == rig_eof_only,
+					CHECK_COUNT(res.timing.exposure_estimated == rig_eof_only,
 					      "exposure_estimated %d", res.timing.exposure_estimated);
 				}
 				/* a second run on the same stream reuses the images */
 				void *keep = res.dots.data;
 				rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-				CHECK(rc == 0 && res.dots.data == keep, "second run: %s", res.error);
+				CHECK_COUNT(rc == 0 && res.dots.data == keep, "second run: %s", res.error);
 				if (rc == 0)
 					check_result(&r, &sc, &res, exp_us * 1000);
 				cap_sequence_result_free(&res);
@@ -335,21 +326,21 @@ static void t_sequence_naive_is_caught(void)
 		cap_camera_start(r.cam);
 		r.fk.now += 15000000 + k * 100000;
 		cap_projector_set(r.proj, 1);
-		CHECK(cap_camera_grab(r.cam, 1000, &f) == 0, "grab");
+		CHECK_COUNT(cap_camera_grab(r.cam, 1000, &f) == 0, "grab");
 		if (!same_image(&f.image, &g_dots) && !same_image(&f.image, &g_amb))
 			mixed++;
 		cap_projector_set(r.proj, 0);
 		/* a grab long after: the queue holds stale frames */
 		r.fk.now += 500000000;
 		cap_projector_set(r.proj, 1);
-		CHECK(cap_camera_grab(r.cam, 1000, &f) == 0, "grab");
+		CHECK_COUNT(cap_camera_grab(r.cam, 1000, &f) == 0, "grab");
 		if (f.exposure_start_ns < cap_projector_last_switch_ns(r.proj))
 			stale++;
 		cap_projector_set(r.proj, 0);
 		r.fk.now += 100000000;
 	}
-	CHECK(mixed == 10, "mixed frames: %d of 10", mixed);
-	CHECK(stale == 10, "stale frames: %d of 10", stale);
+	CHECK_COUNT(mixed == 10, "mixed frames: %d of 10", mixed);
+	CHECK_COUNT(stale == 10, "stale frames: %d of 10", stale);
 	rig_close(&r);
 }
 
@@ -369,18 +360,18 @@ static void t_sequence_stale_queue(void)
 	cap_projector_set(r.proj, 0);
 	r.fk.now += 2000000000;
 	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-	CHECK(rc == 0, "%s", res.error);
+	CHECK_COUNT(rc == 0, "%s", res.error);
 	if (rc == 0) {
 		check_result(&r, &sc, &res, 10000000);
-		CHECK(res.timing.frames_discarded >= 4, "discarded %u stale frames",
+		CHECK_COUNT(res.timing.frames_discarded >= 4, "discarded %u stale frames",
 		      res.timing.frames_discarded);
-		CHECK(res.timing.ambient_exposure_start_ns >= res.timing.start_ns,
+		CHECK_COUNT(res.timing.ambient_exposure_start_ns >= res.timing.start_ns,
 		      "ambient frame older than the sequence");
 	}
 	/* a day without grabbing: still the right frames, at once */
 	r.fk.now += 86400LL * 1000000000;
 	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-	CHECK(rc == 0, "after a day: %s", res.error);
+	CHECK_COUNT(rc == 0, "after a day: %s", res.error);
 	if (rc == 0)
 		check_result(&r, &sc, &res, 10000000);
 	cap_sequence_result_free(&res);
@@ -398,14 +389,14 @@ static void t_sequence_average(void)
 		exit(1);
 	sc.clock = &r.clock;
 	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-	CHECK(rc == 0, "%s", res.error);
+	CHECK_COUNT(rc == 0, "%s", res.error);
 	if (rc == 0) {
 		check_result(&r, &sc, &res, 8000000);
-		CHECK(res.timing.n_average == 4, "n_average");
+		CHECK_COUNT(res.timing.n_average == 4, "n_average");
 		/* all four dot frames inside the on-period */
 		int64_t last = res.timing.dots_exposure_start_ns + 3 * 16666667 + 8000000;
-		CHECK(last <= res.timing.projector_off_ns, "4th frame ends after off");
-		CHECK(cap_projector_on_fraction(r.proj, res.timing.dots_exposure_start_ns, last - 1000) == 1.0,
+		CHECK_COUNT(last <= res.timing.projector_off_ns, "4th frame ends after off");
+		CHECK_COUNT(cap_projector_on_fraction(r.proj, res.timing.dots_exposure_start_ns, last - 1000) == 1.0,
 		      "projector off during the averaged frames");
 	}
 	cap_sequence_result_free(&res);
@@ -432,26 +423,26 @@ static void expect_off_after_fault(int error)
 		sc.clock = &r.clock;
 		rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
 		n = cap_projector_history(r.proj, h, 16);
-		CHECK(!cap_projector_get(r.proj), "fault at grab %llu: projector on",
+		CHECK_COUNT(!cap_projector_get(r.proj), "fault at grab %llu: projector on",
 		      (unsigned long long)at);
-		CHECK(n >= 1 && !h[(n < 16 ? n : 16) - 1].on, "last switch is not off");
+		CHECK_COUNT(n >= 1 && !h[(n < 16 ? n : 16) - 1].on, "last switch is not off");
 		if (rc) {
 			seen++;
-			CHECK(rc == error, "fault at grab %llu: rc %d (%s), want %d",
+			CHECK_COUNT(rc == error, "fault at grab %llu: rc %d (%s), want %d",
 			      (unsigned long long)at, rc, cap_strerror(rc), error);
-			CHECK(strlen(res.error) > 0 && strstr(res.error, "injected"),
+			CHECK_COUNT(strlen(res.error) > 0 && strstr(res.error, "injected"),
 			      "message: '%s'", res.error);
 		} else {
 			/* the fault fell after the last grab of the sequence */
 			check_result(&r, &sc, &res, 10000000);
 		}
 		if (rc && res.timing.projector_on_ns >= 0)
-			CHECK(res.timing.projector_off_ns >= res.timing.projector_on_ns,
+			CHECK_COUNT(res.timing.projector_off_ns >= res.timing.projector_on_ns,
 			      "off time not recorded");
 		cap_sequence_result_free(&res);
 		rig_close(&r);
 	}
-	CHECK(seen == 5, "%d of 8 injected faults hit the sequence, want 5", seen);
+	CHECK_COUNT(seen == 5, "%d of 8 injected faults hit the sequence, want 5", seen);
 }
 
 static void t_sequence_timeout_off(void)
@@ -484,12 +475,12 @@ static void t_sequence_maxon(void)
 		exit(1);
 	sc.clock = &r.clock;
 	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-	CHECK(rc == CAP_E_MAXON, "rc %d (%s): %s", rc, cap_strerror(rc), res.error);
-	CHECK(!cap_projector_get(r.proj), "projector on");
+	CHECK_COUNT(rc == CAP_E_MAXON, "rc %d (%s): %s", rc, cap_strerror(rc), res.error);
+	CHECK_COUNT(!cap_projector_get(r.proj), "projector on");
 	n = cap_projector_history(r.proj, h, 16);
 	for (size_t i = 1; i < n && i < 16; i++)
 		if (h[i - 1].on && !h[i].on)
-			CHECK(h[i].t_ns - h[i - 1].t_ns <= 50000000,
+			CHECK_COUNT(h[i].t_ns - h[i - 1].t_ns <= 50000000,
 			      "on for %lld ns > max_on", (long long)(h[i].t_ns - h[i - 1].t_ns));
 	fprintf(stderr, "error: %s\n", res.error);
 	cap_sequence_result_free(&res);
@@ -508,23 +499,23 @@ static void t_projector_maxon_fake(void)
 	cap_projector_switch h[8];
 	char err[256];
 
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
-	CHECK(cap_projector_set(p, 1) == 0, "on");
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(cap_projector_set(p, 1) == 0, "on");
 	fk.now += 99999999;
-	CHECK(cap_projector_get(p) == 1, "off before the deadline");
-	CHECK(cap_projector_check(p) == 0, "check before the deadline");
+	CHECK_COUNT(cap_projector_get(p) == 1, "off before the deadline");
+	CHECK_COUNT(cap_projector_check(p) == 0, "check before the deadline");
 	fk.now += 5000000; /* past the deadline by 4.999 ms */
-	CHECK(cap_projector_check(p) == CAP_E_MAXON, "no CAP_E_MAXON");
-	CHECK(cap_projector_check(p) == 0, "reported twice");
-	CHECK(cap_projector_get(p) == 0, "still on");
-	CHECK(cap_projector_set(p, 1) == CAP_E_MAXON, "switched on again without ack");
-	CHECK(strstr(cap_projector_error(p), "max_on"), "message: %s", cap_projector_error(p));
+	CHECK_COUNT(cap_projector_check(p) == CAP_E_MAXON, "no CAP_E_MAXON");
+	CHECK_COUNT(cap_projector_check(p) == 0, "reported twice");
+	CHECK_COUNT(cap_projector_get(p) == 0, "still on");
+	CHECK_COUNT(cap_projector_set(p, 1) == CAP_E_MAXON, "switched on again without ack");
+	CHECK_COUNT(strstr(cap_projector_error(p), "max_on"), "message: %s", cap_projector_error(p));
 	size_t n = cap_projector_history(p, h, 8);
-	CHECK(n == 3 && h[2].forced && h[2].t_ns - h[1].t_ns == 100000000,
+	CHECK_COUNT(n == 3 && h[2].forced && h[2].t_ns - h[1].t_ns == 100000000,
 	      "forced off at the deadline: n %zu dt %lld", n,
 	      n == 3 ? (long long)(h[2].t_ns - h[1].t_ns) : -1LL);
-	CHECK(cap_projector_set(p, 0) == 0 && cap_projector_set(p, 1) == 0, "ack and on");
-	CHECK(cap_projector_get(p) == 1, "on after ack");
+	CHECK_COUNT(cap_projector_set(p, 0) == 0 && cap_projector_set(p, 1) == 0, "ack and on");
+	CHECK_COUNT(cap_projector_get(p) == 1, "on after ack");
 	cap_projector_close(p);
 }
 
@@ -562,10 +553,10 @@ static void t_projector_watchdog_thread(void)
 	char err[256];
 	struct timespec ts = { 0, 5000000 };
 
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
-	CHECK(read_state(fd) == 0, "not off after open");
-	CHECK(cap_projector_set(p, 1) == 0, "on");
-	CHECK(read_state(fd) == 1, "not on");
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(read_state(fd) == 0, "not off after open");
+	CHECK_COUNT(cap_projector_set(p, 1) == 0, "on");
+	CHECK_COUNT(read_state(fd) == 1, "not on");
 	/* The owner does nothing (it only watches the line's mirror, without
 	 * calling the projector): the watchdog thread must act. */
 	int waited = 0;
@@ -575,17 +566,17 @@ static void t_projector_watchdog_thread(void)
 		ts = (struct timespec){ 0, 5000000 };
 		waited += 5;
 	}
-	CHECK(read_state(fd) == 0, "line still on 2 s after switching on with max_on_ms 30");
+	CHECK_COUNT(read_state(fd) == 0, "line still on 2 s after switching on with max_on_ms 30");
 	cap_projector_switch h[4];
 	size_t n = cap_projector_history(p, h, 4);
-	CHECK(n == 3 && h[2].forced, "no forced switch recorded");
+	CHECK_COUNT(n == 3 && h[2].forced, "no forced switch recorded");
 	if (n == 3) {
 		int64_t dt = h[2].t_ns - h[1].t_ns;
 		fprintf(stderr, "watchdog switched off after %.2f ms\n", dt / 1e6);
 		/* never early; late only by the scheduler's wake-up latency */
-		CHECK(dt >= 30000000 && dt < 1000000000, "off after %lld ns", (long long)dt);
+		CHECK_COUNT(dt >= 30000000 && dt < 1000000000, "off after %lld ns", (long long)dt);
 	}
-	CHECK(cap_projector_check(p) == CAP_E_MAXON, "not reported");
+	CHECK_COUNT(cap_projector_check(p) == CAP_E_MAXON, "not reported");
 	cap_projector_close(p);
 	close(fd);
 }
@@ -598,11 +589,11 @@ static void t_projector_close_off(void)
 	cap_projector *p;
 	char err[256];
 
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
 	cap_projector_set(p, 1);
-	CHECK(read_state(fd) == 1, "not on");
+	CHECK_COUNT(read_state(fd) == 1, "not on");
 	cap_projector_close(p);
-	CHECK(read_state(fd) == 0, "close left it on");
+	CHECK_COUNT(read_state(fd) == 0, "close left it on");
 	cap_projector_close(NULL);
 	close(fd);
 }
@@ -653,18 +644,18 @@ static void child_dies(int how)
 			pause(); /* until the signal */
 	}
 	close(pipefd[1]);
-	CHECK(read(pipefd[0], &c, 1) == 1, "child not ready");
-	CHECK(read_state(fd) == 1, "child did not switch on");
-	CHECK(write(gofd[1], "g", 1) == 1, "go");
+	CHECK_COUNT(read(pipefd[0], &c, 1) == 1, "child not ready");
+	CHECK_COUNT(read_state(fd) == 1, "child did not switch on");
+	CHECK_COUNT(write(gofd[1], "g", 1) == 1, "go");
 	if (how)
 		kill(pid, how);
 	int st;
 	waitpid(pid, &st, 0);
 	if (how)
-		CHECK(WIFSIGNALED(st) && WTERMSIG(st) == how, "child status 0x%x", st);
+		CHECK_COUNT(WIFSIGNALED(st) && WTERMSIG(st) == how, "child status 0x%x", st);
 	else
-		CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "child status 0x%x", st);
-	CHECK(read_state(fd) == 0, "child left the projector on");
+		CHECK_COUNT(WIFEXITED(st) && WEXITSTATUS(st) == 0, "child status 0x%x", st);
+	CHECK_COUNT(read_state(fd) == 0, "child left the projector on");
 	close(pipefd[0]);
 	close(gofd[0]);
 	close(gofd[1]);
@@ -693,14 +684,14 @@ static void t_projector_bad_config(void)
 	cap_projector *p = (cap_projector *)&pc;
 	char err[256] = "";
 
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == -EINVAL && !p,
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) == -EINVAL && !p,
 	      "max_on_ms 0 accepted");
-	CHECK(strstr(err, "max_on_ms"), "message: %s", err);
+	CHECK_COUNT(strstr(err, "max_on_ms"), "message: %s", err);
 	pc.max_on_ms = 100;
 	pc.backend = CAP_PROJECTOR_GPIOD;
 	pc.chip = "no-such-gpiochip";
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) < 0 && !p, "bad chip accepted");
-	CHECK(strstr(err, "no-such-gpiochip") && strstr(err, "gpiod_chip_open_lookup"),
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) < 0 && !p, "bad chip accepted");
+	CHECK_COUNT(strstr(err, "no-such-gpiochip") && strstr(err, "gpiod_chip_open_lookup"),
 	      "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 }
@@ -714,26 +705,26 @@ static void t_projector_on_fraction(void)
 	cap_projector *p;
 	char err[256];
 
-	CHECK(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(cap_projector_open(&pc, &p, err, sizeof(err)) == 0, "%s", err);
 	/* on [100, 200), [300, 350) */
 	fk.now = 100; cap_projector_set(p, 1);
 	fk.now = 200; cap_projector_set(p, 0);
 	fk.now = 300; cap_projector_set(p, 1);
 	fk.now = 350; cap_projector_set(p, 0);
-	CHECK(cap_projector_on_fraction(p, 0, 100) == 0, "before");
-	CHECK(cap_projector_on_fraction(p, 100, 200) == 1, "inside");
-	CHECK(cap_projector_on_fraction(p, 150, 250) == 0.5, "half");
-	CHECK(cap_projector_on_fraction(p, 0, 400) == 150.0 / 400, "two periods");
-	CHECK(cap_projector_on_fraction(p, 320, 320) == 1, "instant on");
-	CHECK(cap_projector_on_fraction(p, 360, 360) == 0, "instant off");
-	CHECK(cap_projector_last_switch_ns(p) == 350, "last switch");
+	CHECK_COUNT(cap_projector_on_fraction(p, 0, 100) == 0, "before");
+	CHECK_COUNT(cap_projector_on_fraction(p, 100, 200) == 1, "inside");
+	CHECK_COUNT(cap_projector_on_fraction(p, 150, 250) == 0.5, "half");
+	CHECK_COUNT(cap_projector_on_fraction(p, 0, 400) == 150.0 / 400, "two periods");
+	CHECK_COUNT(cap_projector_on_fraction(p, 320, 320) == 1, "instant on");
+	CHECK_COUNT(cap_projector_on_fraction(p, 360, 360) == 0, "instant off");
+	CHECK_COUNT(cap_projector_last_switch_ns(p) == 350, "last switch");
 	/* more than the 256 kept: the oldest are forgotten, the newest hold */
 	for (int i = 0; i < 600; i++) {
 		fk.now = 1000 + 10 * i;
 		cap_projector_set(p, !(i & 1));
 	}
-	CHECK(cap_projector_on_fraction(p, 1000 + 10 * 598, 1000 + 10 * 599) == 1, "recent");
-	CHECK(cap_projector_on_fraction(p, 1000 + 10 * 599, 1000 + 10 * 600) == 0, "recent off");
+	CHECK_COUNT(cap_projector_on_fraction(p, 1000 + 10 * 598, 1000 + 10 * 599) == 1, "recent");
+	CHECK_COUNT(cap_projector_on_fraction(p, 1000 + 10 * 599, 1000 + 10 * 600) == 0, "recent off");
 	cap_projector_close(p);
 }
 
@@ -746,17 +737,17 @@ static void t_replay_by_state(void)
 
 	if (make_scan(16) || rig_open(&r, 50, 10000, 5000, (cap_replay_fault){ 0, 0 }, 0))
 		exit(1);
-	CHECK(cap_camera_grab(r.cam, 100, &f) == 0, "grab");
-	CHECK(same_image(&f.image, &g_amb) && f.sequence == 0 && f.bit_depth == 16,
+	CHECK_COUNT(cap_camera_grab(r.cam, 100, &f) == 0, "grab");
+	CHECK_COUNT(same_image(&f.image, &g_amb) && f.sequence == 0 && f.bit_depth == 16,
 	      "off: not ambient");
-	CHECK(f.exposure_start_ns == 0 && f.exposure_ns == 10000000 &&
+	CHECK_COUNT(f.exposure_start_ns == 0 && f.exposure_ns == 10000000 &&
 	      f.timestamp_ns == 10000000, "timestamps %lld %lld %lld",
 	      (long long)f.exposure_start_ns, (long long)f.exposure_ns,
 	      (long long)f.timestamp_ns);
 	/* on from 25 ms: frame 1 (20..30 ms) is half exposed, frame 2 fully */
 	r.fk.now = 25000000;
 	cap_projector_set(r.proj, 1);
-	CHECK(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 1, "grab 1");
+	CHECK_COUNT(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 1, "grab 1");
 	int ok = 1;
 	for (int y = 0; y < f.image.height; y++)
 		for (int x = 0; x < f.image.width; x++) {
@@ -764,15 +755,15 @@ static void t_replay_by_state(void)
 			if ((double)px(&f.image, x, y) < want - 0.51 || (double)px(&f.image, x, y) > want + 0.51)
 				ok = 0;
 		}
-	CHECK(ok, "half-exposed frame is not the 50 %% mix");
-	CHECK(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 2, "grab 2");
-	CHECK(same_image(&f.image, &g_dots), "on: not dots");
+	CHECK_COUNT(ok, "half-exposed frame is not the 50 %% mix");
+	CHECK_COUNT(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 2, "grab 2");
+	CHECK_COUNT(same_image(&f.image, &g_dots), "on: not dots");
 	cap_projector_set(r.proj, 0);
-	CHECK(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 3, "grab 3");
+	CHECK_COUNT(cap_camera_grab(r.cam, 100, &f) == 0 && f.sequence == 3, "grab 3");
 	/* off at 50 ms (time of the last grab), frame 3 is 60..70 ms */
-	CHECK(same_image(&f.image, &g_amb), "off again: not ambient");
-	CHECK(cap_camera_grab(r.cam, 5, &f) == -ETIMEDOUT, "a 5 ms timeout with 20 ms frames");
-	CHECK(cap_camera_fd(r.cam) == -1, "replay fd");
+	CHECK_COUNT(same_image(&f.image, &g_amb), "off again: not ambient");
+	CHECK_COUNT(cap_camera_grab(r.cam, 5, &f) == -ETIMEDOUT, "a 5 ms timeout with 20 ms frames");
+	CHECK_COUNT(cap_camera_fd(r.cam) == -1, "replay fd");
 	rig_close(&r);
 }
 
@@ -784,8 +775,8 @@ static void t_replay_bad_dir(void)
 	char err[256] = "";
 	char p[512];
 
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0 && !cam, "opened");
-	CHECK(strstr(err, "no/such/scan/ambient.png"), "message: %s", err);
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0 && !cam, "opened");
+	CHECK_COUNT(strstr(err, "no/such/scan/ambient.png"), "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 	/* sizes differ */
 	if (make_scan(8))
@@ -796,17 +787,17 @@ static void t_replay_bad_dir(void)
 	write_png(p, &small);
 	cvw_image_release(&small);
 	cc.device = tmpdir;
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) == CAP_E_REPLAY, "size mismatch: %s", err);
-	CHECK(strstr(err, "64x48") && strstr(err, "10x10"), "message: %s", err);
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) == CAP_E_REPLAY, "size mismatch: %s", err);
+	CHECK_COUNT(strstr(err, "64x48") && strstr(err, "10x10"), "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 	/* truncated PNG */
 	FILE *f = fopen(p, "r+b");
 	if (f) {
-		CHECK(ftruncate(fileno(f), 20) == 0, "truncate");
+		CHECK_COUNT(ftruncate(fileno(f), 20) == 0, "truncate");
 		fclose(f);
 	}
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0, "truncated PNG accepted");
-	CHECK(strstr(err, "dots.png"), "message: %s", err);
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0, "truncated PNG accepted");
+	CHECK_COUNT(strstr(err, "dots.png"), "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 }
 
@@ -829,9 +820,9 @@ static int t_replay_fixture_scan(void)
 	}
 	snprintf(tmpdir, sizeof(tmpdir), "%s", scan_arg);
 	snprintf(p, sizeof(p), "%s/ambient.png", scan_arg);
-	CHECK(cvw_image_read(p, &g_amb, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(cvw_image_read(p, &g_amb, err, sizeof(err)) == 0, "%s", err);
 	snprintf(p, sizeof(p), "%s/dots.png", scan_arg);
-	CHECK(cvw_image_read(p, &g_dots, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(cvw_image_read(p, &g_dots, err, sizeof(err)) == 0, "%s", err);
 	if (failures || rig_open(&r, 60, 5000, 500, (cap_replay_fault){ 0, 0 }, 0)) {
 		tmpdir[0] = 0;
 		return 1;
@@ -839,7 +830,7 @@ static int t_replay_fixture_scan(void)
 	tmpdir[0] = 0; /* not ours: never cleaned up */
 	sc.clock = &r.clock;
 	rc = cap_sequence_run(r.cam, r.proj, &sc, &res);
-	CHECK(rc == 0, "%s", res.error);
+	CHECK_COUNT(rc == 0, "%s", res.error);
 	if (rc == 0) {
 		check_result(&r, &sc, &res, 5000000);
 		fprintf(stderr, "%dx%d %d-bit: on %.1f ms\n", res.dots.width, res.dots.height,
@@ -868,14 +859,14 @@ static void t_v4l2_y10(void)
 			buf[y * 40 + 2 * x + 1] = (uint8_t)(w >> 8);
 		}
 	cvw_image_new(3, 4, 16, &d);
-	CHECK(cap_convert_y10(buf, sizeof(buf), 40, &d) == 0, "convert");
+	CHECK_COUNT(cap_convert_y10(buf, sizeof(buf), 40, &d) == 0, "convert");
 	for (int y = 0; y < 4; y++)
 		for (int x = 0; x < 3; x++)
 			if (px(&d, x, y) != ((unsigned)(x * 300 + y * 7) & 0x3ff))
 				ok = 0;
-	CHECK(ok, "Y10 values");
-	CHECK(cap_convert_y10(buf, 3 * 40 + 5, 40, &d) == CAP_E_FRAME, "short buffer accepted");
-	CHECK(cap_convert_y10(buf, sizeof(buf), 4, &d) == -EINVAL, "stride < row accepted");
+	CHECK_COUNT(ok, "Y10 values");
+	CHECK_COUNT(cap_convert_y10(buf, 3 * 40 + 5, 40, &d) == CAP_E_FRAME, "short buffer accepted");
+	CHECK_COUNT(cap_convert_y10(buf, sizeof(buf), 4, &d) == -EINVAL, "stride < row accepted");
 	cvw_image_release(&d);
 }
 
@@ -898,12 +889,12 @@ static void t_v4l2_y10p(void)
 		buf[y * 6 + 5] = 0xaa; /* padding */
 	}
 	cvw_image_new(4, 2, 16, &d);
-	CHECK(cap_convert_y10p(buf, sizeof(buf), 6, &d) == 0, "convert");
+	CHECK_COUNT(cap_convert_y10p(buf, sizeof(buf), 6, &d) == 0, "convert");
 	for (int y = 0; y < 2; y++)
 		for (int x = 0; x < 4; x++)
 			if (px(&d, x, y) != v[y][x])
 				ok = 0;
-	CHECK(ok, "Y10P values");
+	CHECK_COUNT(ok, "Y10P values");
 	cvw_image_release(&d);
 }
 
@@ -915,12 +906,12 @@ static void t_v4l2_y16_grey(void)
 	for (int i = 0; i < 16; i++)
 		buf[i] = (uint8_t)(i * 17);
 	cvw_image_new(3, 2, 16, &d16);
-	CHECK(cap_convert_y16(buf, sizeof(buf), 8, &d16) == 0, "y16");
-	CHECK(px(&d16, 0, 0) == (unsigned)(0 | 17 << 8) && px(&d16, 2, 1) == (unsigned)(204 | 221 << 8),
+	CHECK_COUNT(cap_convert_y16(buf, sizeof(buf), 8, &d16) == 0, "y16");
+	CHECK_COUNT(px(&d16, 0, 0) == (unsigned)(0 | 17 << 8) && px(&d16, 2, 1) == (unsigned)(204 | 221 << 8),
 	      "Y16 little endian: %u %u", px(&d16, 0, 0), px(&d16, 2, 1));
 	cvw_image_new(5, 2, 8, &d8);
-	CHECK(cap_convert_grey(buf, sizeof(buf), 8, &d8) == 0, "grey");
-	CHECK(px(&d8, 4, 1) == 12 * 17 && px(&d8, 0, 1) == 8 * 17, "GREY with stride");
+	CHECK_COUNT(cap_convert_grey(buf, sizeof(buf), 8, &d8) == 0, "grey");
+	CHECK_COUNT(px(&d8, 4, 1) == 12 * 17 && px(&d8, 0, 1) == 8 * 17, "GREY with stride");
 	cvw_image_release(&d16);
 	cvw_image_release(&d8);
 }
@@ -937,13 +928,13 @@ static void t_v4l2_yuyv(void)
 			buf[y * 12 + 2 * x + 1] = (uint8_t)(x & 1 ? 200 : 50); /* U / V */
 		}
 	cvw_image_new(4, 2, 8, &d);
-	CHECK(cap_convert_yuyv(buf, sizeof(buf), 12, &d) == 0, "convert");
+	CHECK_COUNT(cap_convert_yuyv(buf, sizeof(buf), 12, &d) == 0, "convert");
 	for (int y = 0; y < 2; y++)
 		for (int x = 0; x < 4; x++)
 			if (px(&d, x, y) != (unsigned)(10 * x + 100 * y + 1))
 				ok = 0;
-	CHECK(ok, "YUYV luminance");
-	CHECK(cap_convert_yuyv(buf, 12 + 7, 12, &d) == CAP_E_FRAME, "short accepted");
+	CHECK_COUNT(ok, "YUYV luminance");
+	CHECK_COUNT(cap_convert_yuyv(buf, 12 + 7, 12, &d) == CAP_E_FRAME, "short accepted");
 	cvw_image_release(&d);
 }
 
@@ -1058,7 +1049,7 @@ static void t_v4l2_mjpeg(void)
 	len = make_jpeg(jpg, 4, 3, blocks);
 	cvw_image_new(32, 24, 8, &d);
 	rc = cap_convert_mjpeg(jpg, len, &d, err, sizeof(err));
-	CHECK(rc == 0, "decode: %d %s", rc, err);
+	CHECK_COUNT(rc == 0, "decode: %d %s", rc, err);
 	for (int y = 0; rc == 0 && y < 24; y++)
 		for (int x = 0; x < 32; x++)
 			if (px(&d, x, y) != blocks[(y / 8) * 4 + x / 8]) {
@@ -1067,26 +1058,26 @@ static void t_v4l2_mjpeg(void)
 						px(&d, x, y), blocks[(y / 8) * 4 + x / 8]);
 				ok = 0;
 			}
-	CHECK(ok, "MJPEG pixels");
+	CHECK_COUNT(ok, "MJPEG pixels");
 	/* without DHT (the usual USB camera MJPEG) */
 	len = make_jpeg_opt(jpg, 4, 3, blocks, 0);
 	rc = cap_convert_mjpeg(jpg, len, &d, err, sizeof(err));
-	CHECK(rc == 0, "decode without DHT: %d %s", rc, err);
+	CHECK_COUNT(rc == 0, "decode without DHT: %d %s", rc, err);
 	for (int y = 0; ok && rc == 0 && y < 24; y++)
 		for (int x = 0; x < 32; x++)
 			if (px(&d, x, y) != blocks[(y / 8) * 4 + x / 8])
 				ok = 0;
-	CHECK(ok, "MJPEG pixels without DHT");
+	CHECK_COUNT(ok, "MJPEG pixels without DHT");
 	/* a corrupt frame is a failed frame, not a crash */
 	memset(jpg + 30, 0x5a, 40);
 	rc = cap_convert_mjpeg(jpg, 60, &d, err, sizeof(err));
-	CHECK(rc == CAP_E_FRAME, "corrupt JPEG: %d", rc);
+	CHECK_COUNT(rc == CAP_E_FRAME, "corrupt JPEG: %d", rc);
 	/* wrong size */
 	cvw_image_release(&d);
 	cvw_image_new(16, 16, 8, &d);
 	len = make_jpeg(jpg, 4, 3, blocks);
 	rc = cap_convert_mjpeg(jpg, len, &d, err, sizeof(err));
-	CHECK(rc == CAP_E_FRAME && strstr(err, "32x24"), "size: %d %s", rc, err);
+	CHECK_COUNT(rc == CAP_E_FRAME && strstr(err, "32x24"), "size: %d %s", rc, err);
 	cvw_image_release(&d);
 }
 
@@ -1096,15 +1087,15 @@ static void t_v4l2_open_errors(void)
 	cap_camera *cam = NULL;
 	char err[256] = "";
 
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) == -ENOENT && !cam, "opened");
-	CHECK(strstr(err, "/dev/no-such-video: open"), "message: %s", err);
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) == -ENOENT && !cam, "opened");
+	CHECK_COUNT(strstr(err, "/dev/no-such-video: open"), "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 	cc.device = "/dev/null";
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0 && !cam, "/dev/null opened");
-	CHECK(strstr(err, "/dev/null") && strstr(err, "VIDIOC_QUERYCAP"), "message: %s", err);
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) < 0 && !cam, "/dev/null opened");
+	CHECK_COUNT(strstr(err, "/dev/null") && strstr(err, "VIDIOC_QUERYCAP"), "message: %s", err);
 	fprintf(stderr, "%s\n", err);
 	cc.n_buffers = 1;
-	CHECK(cap_camera_open(&cc, &cam, err, sizeof(err)) == -EINVAL, "1 buffer");
+	CHECK_COUNT(cap_camera_open(&cc, &cam, err, sizeof(err)) == -EINVAL, "1 buffer");
 }
 
 /* ---- trigger ---- */
@@ -1135,49 +1126,49 @@ static void t_trigger_debounce(void)
 			if (na < 8)
 				accepted_at[na++] = ev[i].t;
 		}
-	CHECK(presses == 4, "presses %d, want 4", presses);
-	CHECK(na >= 4 && accepted_at[0] == 1000 && accepted_at[1] == 2500 &&
+	CHECK_COUNT(presses == 4, "presses %d, want 4", presses);
+	CHECK_COUNT(na >= 4 && accepted_at[0] == 1000 && accepted_at[1] == 2500 &&
 	      accepted_at[2] == 3000 && accepted_at[3] == 4000, "press times");
 	/* window 0: every rising edge from released counts */
 	cap_debounce_init(&d, 0);
 	presses = 0;
 	for (int i = 0; i < 10; i++)
 		presses += cap_debounce_feed(&d, i * ms, !(i & 1));
-	CHECK(presses == 5, "no debounce: %d", presses);
+	CHECK_COUNT(presses == 5, "no debounce: %d", presses);
 	/* a press that starts inside a release's bounce window but then
 	 * holds is found at the next edge; a glitch is one press at most */
 	cap_debounce_init(&d, 50);
-	CHECK(cap_debounce_feed(&d, 0, 1) == 1, "first");
-	CHECK(cap_debounce_feed(&d, 100 * ms, 0) == 0, "release");
-	CHECK(cap_debounce_feed(&d, 120 * ms, 1) == 0, "inside the window");
-	CHECK(cap_debounce_feed(&d, 200 * ms, 0) == 1, "held 80 ms: a press, found late");
-	CHECK(cap_debounce_feed(&d, 260 * ms, 1) == 1, "after quiet");
-	CHECK(cap_debounce_feed(&d, 300 * ms, 0) == 0, "release");
-	CHECK(cap_debounce_feed(&d, 310 * ms, 1) == 0, "bounce");
-	CHECK(cap_debounce_feed(&d, 320 * ms, 0) == 0, "bounce");
-	CHECK(cap_debounce_feed(&d, 400 * ms, 1) == 1, "next press");
-	CHECK(cap_debounce_feed(&d, 400 * ms, 1) == 0, "the same edge twice");
-	CHECK(cap_debounce_deadline_ns(&d) == -1, "nothing pending");
+	CHECK_COUNT(cap_debounce_feed(&d, 0, 1) == 1, "first");
+	CHECK_COUNT(cap_debounce_feed(&d, 100 * ms, 0) == 0, "release");
+	CHECK_COUNT(cap_debounce_feed(&d, 120 * ms, 1) == 0, "inside the window");
+	CHECK_COUNT(cap_debounce_feed(&d, 200 * ms, 0) == 1, "held 80 ms: a press, found late");
+	CHECK_COUNT(cap_debounce_feed(&d, 260 * ms, 1) == 1, "after quiet");
+	CHECK_COUNT(cap_debounce_feed(&d, 300 * ms, 0) == 0, "release");
+	CHECK_COUNT(cap_debounce_feed(&d, 310 * ms, 1) == 0, "bounce");
+	CHECK_COUNT(cap_debounce_feed(&d, 320 * ms, 0) == 0, "bounce");
+	CHECK_COUNT(cap_debounce_feed(&d, 400 * ms, 1) == 1, "next press");
+	CHECK_COUNT(cap_debounce_feed(&d, 400 * ms, 1) == 0, "the same edge twice");
+	CHECK_COUNT(cap_debounce_deadline_ns(&d) == -1, "nothing pending");
 
 	/* settling without a further edge: a bounce that ends pressed is a
 	 * press once it has held for the window, found by the timer */
 	cap_debounce_init(&d, 30);
-	CHECK(cap_debounce_feed(&d, 0, 0) == 0, "a falling first edge (direction misread)");
-	CHECK(cap_debounce_feed(&d, 1 * ms, 1) == 0, "bounce");
-	CHECK(cap_debounce_feed(&d, 2 * ms, 0) == 0, "bounce");
-	CHECK(cap_debounce_feed(&d, 3 * ms, 1) == 0, "bounce, ends pressed");
-	CHECK(cap_debounce_deadline_ns(&d) == 33 * ms, "deadline %lld",
+	CHECK_COUNT(cap_debounce_feed(&d, 0, 0) == 0, "a falling first edge (direction misread)");
+	CHECK_COUNT(cap_debounce_feed(&d, 1 * ms, 1) == 0, "bounce");
+	CHECK_COUNT(cap_debounce_feed(&d, 2 * ms, 0) == 0, "bounce");
+	CHECK_COUNT(cap_debounce_feed(&d, 3 * ms, 1) == 0, "bounce, ends pressed");
+	CHECK_COUNT(cap_debounce_deadline_ns(&d) == 33 * ms, "deadline %lld",
 	      (long long)cap_debounce_deadline_ns(&d));
-	CHECK(cap_debounce_settle(&d, 20 * ms) == 0, "settled too early");
-	CHECK(cap_debounce_settle(&d, 33 * ms) == 1, "held press not found");
-	CHECK(cap_debounce_settle(&d, 40 * ms) == 0, "found twice");
-	CHECK(cap_debounce_deadline_ns(&d) == -1, "still pending");
+	CHECK_COUNT(cap_debounce_settle(&d, 20 * ms) == 0, "settled too early");
+	CHECK_COUNT(cap_debounce_settle(&d, 33 * ms) == 1, "held press not found");
+	CHECK_COUNT(cap_debounce_settle(&d, 40 * ms) == 0, "found twice");
+	CHECK_COUNT(cap_debounce_deadline_ns(&d) == -1, "still pending");
 	/* a bounce that ends released settles to released, no press */
-	CHECK(cap_debounce_feed(&d, 500 * ms, 0) == 0, "release");
-	CHECK(cap_debounce_feed(&d, 501 * ms, 1) == 0, "bounce");
-	CHECK(cap_debounce_feed(&d, 502 * ms, 0) == 0, "bounce, ends released");
-	CHECK(cap_debounce_settle(&d, 600 * ms) == 0, "release bounce made a press");
-	CHECK(cap_debounce_feed(&d, 700 * ms, 1) == 1, "next clean press");
+	CHECK_COUNT(cap_debounce_feed(&d, 500 * ms, 0) == 0, "release");
+	CHECK_COUNT(cap_debounce_feed(&d, 501 * ms, 1) == 0, "bounce");
+	CHECK_COUNT(cap_debounce_feed(&d, 502 * ms, 0) == 0, "bounce, ends released");
+	CHECK_COUNT(cap_debounce_settle(&d, 600 * ms) == 0, "release bounce made a press");
+	CHECK_COUNT(cap_debounce_feed(&d, 700 * ms, 1) == 1, "next clean press");
 }
 
 static void t_trigger_bad_chip(void)
@@ -1186,11 +1177,11 @@ static void t_trigger_bad_chip(void)
 	cap_trigger *t = NULL;
 	char err[256] = "";
 
-	CHECK(cap_trigger_open(&tc, &t, err, sizeof(err)) < 0 && !t, "opened");
-	CHECK(strstr(err, "no-such-gpiochip"), "message: %s", err);
+	CHECK_COUNT(cap_trigger_open(&tc, &t, err, sizeof(err)) < 0 && !t, "opened");
+	CHECK_COUNT(strstr(err, "no-such-gpiochip"), "message: %s", err);
 	tc.debounce_ms = 5000;
-	CHECK(cap_trigger_open(&tc, &t, err, sizeof(err)) == -EINVAL, "debounce range");
-	CHECK(strstr(err, "debounce_ms"), "message: %s", err);
+	CHECK_COUNT(cap_trigger_open(&tc, &t, err, sizeof(err)) == -EINVAL, "debounce range");
+	CHECK_COUNT(strstr(err, "debounce_ms"), "message: %s", err);
 }
 
 /* ---- devices ---- */
@@ -1222,22 +1213,22 @@ static int t_devices_list(void)
 {
 	struct devcount c = { 0, 0 };
 
-	CHECK(cap_devices_list(count_dev, &c) == 0, "list");
-	CHECK(c.bad == 0, "%d malformed entries", c.bad);
+	CHECK_COUNT(cap_devices_list(count_dev, &c) == 0, "list");
+	CHECK_COUNT(c.bad == 0, "%d malformed entries", c.bad);
 	if (c.n == 0) {
 		fprintf(stderr, "no video, camera or GPIO device here\n");
 		return 77;
 	}
-	CHECK(cap_devices_list(stop_first, NULL) == 42, "early stop not propagated");
+	CHECK_COUNT(cap_devices_list(stop_first, NULL) == 42, "early stop not propagated");
 	return 0;
 }
 
 static void t_strerror(void)
 {
-	CHECK(!strcmp(cap_strerror(CAP_E_MAXON), "projector reached its maximum on-time"), "CAP_E_MAXON");
-	CHECK(!strcmp(cap_strerror(-ENODEV), strerror(ENODEV)), "errno");
-	CHECK(!strcmp(cap_strerror(CVW_E_DECODE), cvw_strerror(CVW_E_DECODE)), "cvw");
-	CHECK(cap_strerror(-99999) != NULL, "unknown");
+	CHECK_COUNT(!strcmp(cap_strerror(CAP_E_MAXON), "projector reached its maximum on-time"), "CAP_E_MAXON");
+	CHECK_COUNT(!strcmp(cap_strerror(-ENODEV), strerror(ENODEV)), "errno");
+	CHECK_COUNT(!strcmp(cap_strerror(CVW_E_DECODE), cvw_strerror(CVW_E_DECODE)), "cvw");
+	CHECK_COUNT(cap_strerror(-99999) != NULL, "unknown");
 }
 
 /* ---- dispatch ---- */

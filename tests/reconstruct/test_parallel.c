@@ -25,7 +25,7 @@
 #include "cv/cv.h"
 #include "reconstruct/reconstruct.h"
 #include "station/pool.h"
-#include "tests/reconstruct/check.h"
+#include "tests/check.h"
 
 /* A copy of a run's result (the session's arrays change with each run). */
 struct copy {

@@ -11,7 +11,7 @@
 
 #include "reconstruct/internal.h"
 #include "reconstruct/reconstruct.h"
-#include "tests/reconstruct/check.h"
+#include "tests/check.h"
 #include "tests/reconstruct/scene.h"
 #include "tests/reconstruct/synth.h"
 

@@ -12,17 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "tests/slurp.h"
+#include "tests/check.h"
 
-#define CHECK(cond, ...)                                                      \
-	do {                                                                  \
-		if (!(cond)) {                                                \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                             \
-			fprintf(stderr, __VA_ARGS__);                         \
-			fputc('\n', stderr);                                  \
-			return 1;                                             \
-		}                                                             \
-	} while (0)
 
 static const char *src_dir = ".";
 

@@ -13,19 +13,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "tests/check.h"
 
 static int failures;
 
-#define CHECK(cond, ...)                                                   \
-	do {                                                               \
-		if (!(cond)) {                                             \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                          \
-			fprintf(stderr, __VA_ARGS__);                      \
-			fputc('\n', stderr);                               \
-			failures++;                                        \
-		}                                                          \
-	} while (0)
 
 /* Simple, CCW, every point (but the deleted) inside or on. */
 static void check_valid(const char *what, const surf_point *p, size_t n,
@@ -36,9 +27,9 @@ static void check_valid(const char *what, const surf_point *p, size_t n,
 	size_t k, sa, sb, outside = 0, first = 0;
 	int rc = surf_boundary_check(p, n, idx, h, &sa, &sb);
 
-	CHECK(rc == 0, "%s: not simple/CCW: %s (segments %zu, %zu of %zu)", what,
+	CHECK_COUNT(rc == 0, "%s: not simple/CCW: %s (segments %zu, %zu of %zu)", what,
 	      surf_strerror(rc), sa, sb, h);
-	CHECK(poly_area(p, idx, h) > 0, "%s: area not positive", what);
+	CHECK_COUNT(poly_area(p, idx, h) > 0, "%s: area not positive", what);
 	for (k = 0; k < n_del; k++)
 		skip[del[k]] = 1;
 	for (k = 0; k < n; k++) {
@@ -50,7 +41,7 @@ static void check_valid(const char *what, const surf_point *p, size_t n,
 			outside++;
 		}
 	}
-	CHECK(outside == 0, "%s: %zu points outside, first %zu (%g, %g)", what,
+	CHECK_COUNT(outside == 0, "%s: %zu points outside, first %zu (%g, %g)", what,
 	      outside, first, p[first].x, p[first].y);
 	free(skip);
 }
@@ -62,7 +53,7 @@ static uint32_t *gen(const lat *l, const surf_boundary_opts *o, size_t *h,
 	int rc = surf_boundary_generate(l->pts, l->n, NULL, 0, o, idx,
 					surf_boundary_bound(l->n), h, rep);
 
-	CHECK(rc == 0, "generate: %s", surf_strerror(rc));
+	CHECK_COUNT(rc == 0, "generate: %s", surf_strerror(rc));
 	if (rc) {
 		free(idx);
 		return NULL;
@@ -92,7 +83,7 @@ static void check_gap(const char *what, const lat *l, const uint32_t *idx,
 				bad++;
 			}
 		}
-	CHECK(bad == 0,
+	CHECK_COUNT(bad == 0,
 	      "%s: %zu positions of the gap rows %g..%g cols %g..%g are inside, "
 	      "first (row %g, col %g)", what, bad, r0, r1, c0, c1, br, bc);
 }
@@ -102,7 +93,7 @@ static void check_area(const char *what, const lat *l, const uint32_t *idx,
 {
 	double a = poly_area(l->pts, idx, h), t = lat_area(l);
 
-	CHECK(fabs(a - t) <= tol * t, "%s: area %g, true region %g (%.1f%%)",
+	CHECK_COUNT(fabs(a - t) <= tol * t, "%s: area %g, true region %g (%.1f%%)",
 	      what, a, t, 100 * (a - t) / t);
 }
 
@@ -297,7 +288,7 @@ static int run_figure_case(const char *name)
 		idx = gen(&l, &o, &h, &rep);
 		if (idx) {
 			check_valid(name, l.pts, l.n, NULL, 0, idx, h);
-			CHECK(rep.n_enclosed >= (size_t)(bulge > 1 ? 2 : 1),
+			CHECK_COUNT(rep.n_enclosed >= (size_t)(bulge > 1 ? 2 : 1),
 			      "%s: %zu points enclosed by step 5", name,
 			      rep.n_enclosed);
 		}
@@ -406,7 +397,7 @@ static int run_random_case(const char *name)
 			if (rc == SURF_E_TOO_FEW || rc == SURF_E_COLLINEAR) {
 				/* fine for degenerate random masks */
 			} else {
-				CHECK(rc == 0, "%s: %s", what, surf_strerror(rc));
+				CHECK_COUNT(rc == 0, "%s: %s", what, surf_strerror(rc));
 				if (rc == 0)
 					check_valid(what, l.pts, l.n, NULL, 0, idx, h);
 			}
@@ -439,13 +430,13 @@ static int run_misc_case(const char *name)
 		del[1] = (uint32_t)l.at[10 * 20 + 19];
 		b = malloc(l.n * sizeof(*b));
 		rc = surf_boundary_generate(l.pts, l.n, del, 2, NULL, b, l.n, &h, &rep);
-		CHECK(rc == 0, "deleted: %s", surf_strerror(rc));
+		CHECK_COUNT(rc == 0, "deleted: %s", surf_strerror(rc));
 		if (rc == 0) {
 			size_t k;
 
 			check_valid(name, l.pts, l.n, del, 2, b, h);
 			for (k = 0; k < h; k++)
-				CHECK(b[k] != del[0] && b[k] != del[1],
+				CHECK_COUNT(b[k] != del[0] && b[k] != del[1],
 				      "deleted point %u is a vertex", b[k]);
 		}
 		free(b);
@@ -461,29 +452,29 @@ static int run_misc_case(const char *name)
 		uint32_t rep3[4] = { 0, 1, 2, 1 };
 		size_t a, b;
 
-		CHECK(surf_boundary_generate(p, 2, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(p, 2, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_TOO_FEW, "two points");
-		CHECK(surf_boundary_generate(p, 4, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(p, 4, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_COLLINEAR, "collinear");
-		CHECK(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_NONFINITE, "NaN");
 		q[2].x = -1e200;
-		CHECK(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(q, 3, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      -ERANGE, "huge");
-		CHECK(surf_boundary_generate(d, 4, NULL, 0, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(d, 4, NULL, 0, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_TOO_FEW, "three coincident and one more: two distinct");
 		del[0] = 9;
-		CHECK(surf_boundary_generate(sq, 4, del, 1, NULL, idx, 64, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(sq, 4, del, 1, NULL, idx, 64, &h, NULL) ==
 		      SURF_E_INDEX, "deleted index out of range");
-		CHECK(surf_boundary_generate(sq, 4, NULL, 0, NULL, idx, 2, &h, NULL) ==
+		CHECK_COUNT(surf_boundary_generate(sq, 4, NULL, 0, NULL, idx, 2, &h, NULL) ==
 		      SURF_E_CAPACITY, "capacity");
-		CHECK(surf_boundary_check(sq, 4, bow, 4, &a, &b) == SURF_E_BOUNDARY &&
+		CHECK_COUNT(surf_boundary_check(sq, 4, bow, 4, &a, &b) == SURF_E_BOUNDARY &&
 		      a == 0 && b == 2, "bow tie: segments %zu, %zu", a, b);
-		CHECK(surf_boundary_check(sq, 4, cw, 4, &a, &b) == SURF_E_BOUNDARY &&
+		CHECK_COUNT(surf_boundary_check(sq, 4, cw, 4, &a, &b) == SURF_E_BOUNDARY &&
 		      a == 4, "clockwise");
-		CHECK(surf_boundary_check(sq, 4, rep3, 4, &a, &b) == SURF_E_BOUNDARY &&
+		CHECK_COUNT(surf_boundary_check(sq, 4, rep3, 4, &a, &b) == SURF_E_BOUNDARY &&
 		      a == 1 && b == 3, "repeated vertex: %zu, %zu", a, b);
-		CHECK(surf_boundary_check(sq, 3, bow, 4, &a, &b) == SURF_E_INDEX,
+		CHECK_COUNT(surf_boundary_check(sq, 3, bow, 4, &a, &b) == SURF_E_INDEX,
 		      "index out of range");
 		return 0;
 	}
@@ -536,15 +527,15 @@ static int run_labels_case(const char *name)
 	idx = malloc(l.n * sizeof(*idx));
 	rc = surf_boundary_from_labels(l.pts, l.labels, l.n, idx, l.n, &h);
 	if (!strcmp(name, "labels_dup")) {
-		CHECK(rc == SURF_E_DUPLICATE, "dup: %s", surf_strerror(rc));
+		CHECK_COUNT(rc == SURF_E_DUPLICATE, "dup: %s", surf_strerror(rc));
 	} else {
-		CHECK(rc == 0, "%s: %s", name, surf_strerror(rc));
+		CHECK_COUNT(rc == 0, "%s: %s", name, surf_strerror(rc));
 	}
 	if (rc == 0 && strcmp(name, "labels_two_parts")) {
 		double a = poly_area(l.pts, idx, h);
 
 		check_valid(name, l.pts, l.n, NULL, 0, idx, h);
-		CHECK(fabs(a - truth) <= 1e-9 * truth, "%s: area %.12g, truth %.12g",
+		CHECK_COUNT(fabs(a - truth) <= 1e-9 * truth, "%s: area %.12g, truth %.12g",
 		      name, a, truth);
 		if (!strcmp(name, "labels_concave")) {
 			check_gap(name, &l, idx, h, 0, 5, 34, 7);
@@ -556,7 +547,7 @@ static int run_labels_case(const char *name)
 		/* the larger part: its points inside, the other's outside */
 		size_t k, in_big = 0, in_small = 0;
 
-		CHECK(surf_boundary_check(l.pts, l.n, idx, h, NULL, NULL) == 0,
+		CHECK_COUNT(surf_boundary_check(l.pts, l.n, idx, h, NULL, NULL) == 0,
 		      "two parts: not simple");
 		for (k = 0; k < l.n; k++) {
 			int side = poly_side(l.pts, idx, h, l.pts[k].x, l.pts[k].y);
@@ -566,7 +557,7 @@ static int run_labels_case(const char *name)
 			else
 				in_small += side >= 0;
 		}
-		CHECK(in_big == 300 && in_small == 0, "two parts: %zu, %zu inside",
+		CHECK_COUNT(in_big == 300 && in_small == 0, "two parts: %zu, %zu inside",
 		      in_big, in_small);
 	}
 	(void)r;
@@ -627,18 +618,18 @@ static void jump_run(const char *name, lat *l, int shoulder, double factor,
 	*seg_across = *tri_across = 0;
 	rc = surf_boundary_from_labels_ex(l->pts, l->labels, l->n, &o, idx, l->n,
 					  h, rep);
-	CHECK(rc == 0, "%s: %s", name, surf_strerror(rc));
+	CHECK_COUNT(rc == 0, "%s: %s", name, surf_strerror(rc));
 	if (rc)
 		return;
 	for (k = 0; k < *h; k++)
 		*seg_across += jump_across(l, idx[k], idx[(k + 1) % *h], shoulder);
 	t = malloc(surf_mclain_bound(l->n) * sizeof(*t));
-	CHECK(t && surf_mclain_new(l->n, &m) == 0, "%s: mclain_new", name);
+	CHECK_COUNT(t && surf_mclain_new(l->n, &m) == 0, "%s: mclain_new", name);
 	mo.boundary = idx;
 	mo.n_boundary = *h;
 	rc = surf_mclain_run(m, l->pts, l->n, &mo, t, surf_mclain_bound(l->n), &nt,
 			     NULL);
-	CHECK(rc == 0, "%s: mclain: %s", name, surf_strerror(rc));
+	CHECK_COUNT(rc == 0, "%s: mclain: %s", name, surf_strerror(rc));
 	for (k = 0; rc == 0 && k < nt; k++) {
 		const uint32_t *v = t[k].v;
 
@@ -683,30 +674,30 @@ static int run_jump_case(const char *name)
 	{
 		surf_labels_opts bad = { 0.5 };
 
-		CHECK(surf_boundary_from_labels_ex(l.pts, l.labels, l.n, &bad, idx,
+		CHECK_COUNT(surf_boundary_from_labels_ex(l.pts, l.labels, l.n, &bad, idx,
 						   l.n, &h, NULL) == -EINVAL,
 		      "%s: jump factor 0.5 accepted", name);
 	}
 	/* label adjacency only (the old contour): the jump is bridged */
 	jump_run(name, &l, shoulder, -1, &seg0, &tri0, &rep0, idx, &h);
-	CHECK(rep0.n_cut == 0 && rep0.n_left_out == 0 && tri0 > 0,
+	CHECK_COUNT(rep0.n_cut == 0 && rep0.n_left_out == 0 && tri0 > 0,
 	      "%s: without the 3-D test: %zu cut, %zu left out, %zu segments, "
 	      "%zu triangles across", name, rep0.n_cut, rep0.n_left_out, seg0, tri0);
 	jump_run(name, &l, shoulder, 0, &seg, &tri, &rep, idx, &h);
-	CHECK(seg == 0 && tri == 0, "%s: %zu segments, %zu triangles across the jump",
+	CHECK_COUNT(seg == 0 && tri == 0, "%s: %zu segments, %zu triangles across the jump",
 	      name, seg, tri);
-	CHECK(fabs(rep.spacing - 10) < 1.5, "%s: spacing %g", name, rep.spacing);
+	CHECK_COUNT(fabs(rep.spacing - 10) < 1.5, "%s: spacing %g", name, rep.spacing);
 	/* only seam pairs are cut (the back's slope is not a jump): the
 	 * fragment's 40 horizontal and 2 x 39 diagonal ones; the arm's on
 	 * rows 0..29 at least and 0..31 at most (offset 30 mm, the first
 	 * above 2.5 x spacing) */
-	CHECK(shoulder ? rep.n_cut >= 30 + 2 * 29 && rep.n_cut <= 32 + 2 * 32 :
+	CHECK_COUNT(shoulder ? rep.n_cut >= 30 + 2 * 29 && rep.n_cut <= 32 + 2 * 32 :
 			 rep.n_cut == 40 + 2 * 39,
 	      "%s: %zu pairs cut", name, rep.n_cut);
 	if (h) {
 		size_t in_torso = 0, in_arm = 0, out_arm = 0;
 
-		CHECK(surf_boundary_check(l.pts, l.n, idx, h, NULL, NULL) == 0,
+		CHECK_COUNT(surf_boundary_check(l.pts, l.n, idx, h, NULL, NULL) == 0,
 		      "%s: not a simple CCW polygon", name);
 		for (k = 0; k < l.n; k++) {
 			int side = poly_side(l.pts, idx, h, l.pts[k].x, l.pts[k].y);
@@ -718,12 +709,12 @@ static int run_jump_case(const char *name)
 			else
 				out_arm++;
 		}
-		CHECK(in_torso == l.n - n_arm, "%s: %zu of %zu torso points inside",
+		CHECK_COUNT(in_torso == l.n - n_arm, "%s: %zu of %zu torso points inside",
 		      name, in_torso, l.n - n_arm);
 		if (shoulder) {
 			/* the arm is kept; the polygon goes into the gap up
 			 * to where the seam becomes continuous */
-			CHECK(in_arm == n_arm && rep.n_left_out == 0 &&
+			CHECK_COUNT(in_arm == n_arm && rep.n_left_out == 0 &&
 			      rep.n_pieces_dropped == 0,
 			      "%s: %zu of %zu arm points inside, %zu left out", name,
 			      in_arm, n_arm, rep.n_left_out);
@@ -732,12 +723,12 @@ static int run_jump_case(const char *name)
 
 				lat_pos(&l, r, JUMP_ARM - 1, &x0, &y0);
 				lat_pos(&l, r, JUMP_ARM, &x1, &y1);
-				CHECK(poly_side(l.pts, idx, h, (x0 + x1) / 2,
+				CHECK_COUNT(poly_side(l.pts, idx, h, (x0 + x1) / 2,
 						(y0 + y1) / 2) < 0,
 				      "%s: row %d: the gap is inside", name, r);
 			}
 		} else {
-			CHECK(out_arm == n_arm && rep.n_left_out == n_arm &&
+			CHECK_COUNT(out_arm == n_arm && rep.n_left_out == n_arm &&
 			      rep.n_pieces_dropped == 1,
 			      "%s: %zu of %zu arm points outside, report %zu "
 			      "left out, %zu pieces dropped", name, out_arm, n_arm,
@@ -773,31 +764,31 @@ static int run_fixture_case(const char *name, const char *path)
 		return -1;
 	}
 	f = fopen(path, "r");
-	CHECK(f != NULL, "%s: cannot open", path);
+	CHECK_COUNT(f != NULL, "%s: cannot open", path);
 	if (!f)
 		return 0;
 	rc = surf_points_read(f, path, &p, &n, err, sizeof(err));
 	fclose(f);
-	CHECK(rc == 0, "%s", err);
+	CHECK_COUNT(rc == 0, "%s", err);
 	snprintf(lp, sizeof(lp), "%s.labels", path);
 	f = fopen(lp, "r");
-	CHECK(f != NULL, "%s: cannot open", lp);
+	CHECK_COUNT(f != NULL, "%s: cannot open", lp);
 	if (!f || rc)
 		return 0;
 	rc = surf_labels_read(f, lp, n, &lab, err, sizeof(err));
 	fclose(f);
-	CHECK(rc == 0, "%s", err);
+	CHECK_COUNT(rc == 0, "%s", err);
 	a = malloc(n * sizeof(*a));
 	b = malloc(n * sizeof(*b));
-	CHECK(surf_boundary_from_labels(p, lab, n, a, n, &ha) == 0, "labels");
-	CHECK(surf_boundary_generate(p, n, NULL, 0, NULL, b, n, &hb, &rep) == 0,
+	CHECK_COUNT(surf_boundary_from_labels(p, lab, n, a, n, &ha) == 0, "labels");
+	CHECK_COUNT(surf_boundary_generate(p, n, NULL, 0, NULL, b, n, &hb, &rep) == 0,
 	      "thesis");
 	if (ha && hb) {
 		double aa = poly_area(p, a, ha), ab = poly_area(p, b, hb);
 
 		check_valid("fixture labels", p, n, NULL, 0, a, ha);
 		check_valid("fixture thesis", p, n, NULL, 0, b, hb);
-		CHECK(fabs(ab - aa) <= 0.02 * aa,
+		CHECK_COUNT(fabs(ab - aa) <= 0.02 * aa,
 		      "thesis boundary area %g vs the labels' %g", ab, aa);
 		printf("fixture_back: %zu points; labels: %zu vertices, %.0f mm^2; "
 		       "thesis: %zu vertices, %.0f mm^2 (%+.2f%%), grid %ux%u\n", n,

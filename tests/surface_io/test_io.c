@@ -11,19 +11,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "tests/check.h"
 
 static int failures;
 
-#define CHECK(cond, ...)                                                   \
-	do {                                                               \
-		if (!(cond)) {                                             \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                          \
-			fprintf(stderr, __VA_ARGS__);                      \
-			fputc('\n', stderr);                               \
-			failures++;                                        \
-		}                                                          \
-	} while (0)
 
 static FILE *mem(const char *text)
 {
@@ -117,17 +108,17 @@ static void case_bad(const char *kind)
 			continue;
 		m++;
 		rc = parse(b, err, sizeof(err));
-		CHECK(rc == b->rc, "%s input %zu: rc %d (%s), expected %d; '%s'", kind,
+		CHECK_COUNT(rc == b->rc, "%s input %zu: rc %d (%s), expected %d; '%s'", kind,
 		      k, rc, surf_strerror(rc), b->rc, err);
-		CHECK(!strncmp(err, b->where, strlen(b->where)),
+		CHECK_COUNT(!strncmp(err, b->where, strlen(b->where)),
 		      "%s input %zu: message '%s' does not start with '%s'", kind, k,
 		      err, b->where);
-		CHECK(strstr(err, b->why) != NULL,
+		CHECK_COUNT(strstr(err, b->why) != NULL,
 		      "%s input %zu: message '%s' does not say '%s'", kind, k, err,
 		      b->why);
 		printf("%-8s %-34.34s -> %s\n", kind, b->text, err);
 	}
-	CHECK(m > 0, "no inputs for %s", kind);
+	CHECK_COUNT(m > 0, "no inputs for %s", kind);
 }
 
 static void case_roundtrip(void)
@@ -144,55 +135,55 @@ static void case_roundtrip(void)
 	FILE *f;
 
 	f = fmemopen(buf, sizeof(buf), "w");
-	CHECK(surf_points_write(f, p, 3) == 0, "write");
+	CHECK_COUNT(surf_points_write(f, p, 3) == 0, "write");
 	fclose(f);
 	f = mem(buf);
-	CHECK(surf_points_read(f, "A", &q, &n, err, sizeof(err)) == 0, "%s", err);
+	CHECK_COUNT(surf_points_read(f, "A", &q, &n, err, sizeof(err)) == 0, "%s", err);
 	fclose(f);
-	CHECK(n == 3, "n %zu", n);
+	CHECK_COUNT(n == 3, "n %zu", n);
 	for (k = 0; q && k < 3; k++)
-		CHECK(fabs(q[k].x - p[k].x) <= 1e-9 * fabs(p[k].x) &&
+		CHECK_COUNT(fabs(q[k].x - p[k].x) <= 1e-9 * fabs(p[k].x) &&
 		      fabs(q[k].y - p[k].y) <= 1e-9 * fabs(p[k].y) &&
 		      fabs(q[k].z - p[k].z) <= 1e-9 * fabs(p[k].z), "point %zu", k);
 	free(q);
 	/* CRLF, blanks, no final newline */
 	f = mem("1 2 3\r\n\t4  5 6 \r\n7 8 9");
-	CHECK(surf_points_read(f, "A", &q, &n, err, sizeof(err)) == 0 && n == 3 &&
+	CHECK_COUNT(surf_points_read(f, "A", &q, &n, err, sizeof(err)) == 0 && n == 3 &&
 	      q[2].z == 9, "CRLF: %s", err);
 	fclose(f);
 	free(q);
 
 	f = fmemopen(buf, sizeof(buf), "w");
-	CHECK(surf_indices_write(f, idx, 4) == 0, "write");
+	CHECK_COUNT(surf_indices_write(f, idx, 4) == 0, "write");
 	fclose(f);
 	f = mem(buf);
-	CHECK(surf_indices_read(f, "B", 4, &ri, &n, err, sizeof(err)) == 0 && n == 4 &&
+	CHECK_COUNT(surf_indices_read(f, "B", 4, &ri, &n, err, sizeof(err)) == 0 && n == 4 &&
 	      !memcmp(ri, idx, sizeof(idx)), "indices: %s", err);
 	fclose(f);
 	free(ri);
 
 	f = fmemopen(buf, sizeof(buf), "w");
-	CHECK(surf_tris_write(f, t, 2) == 0, "write");
+	CHECK_COUNT(surf_tris_write(f, t, 2) == 0, "write");
 	fclose(f);
 	f = mem(buf);
-	CHECK(surf_tris_read(f, "S", 4, &rt, &n, err, sizeof(err)) == 0 && n == 2 &&
+	CHECK_COUNT(surf_tris_read(f, "S", 4, &rt, &n, err, sizeof(err)) == 0 && n == 2 &&
 	      !memcmp(rt, t, sizeof(t)), "tris: %s", err);
 	fclose(f);
 	free(rt);
 
 	f = fmemopen(buf, sizeof(buf), "w");
-	CHECK(surf_labels_write(f, lab, 3) == 0, "write");
+	CHECK_COUNT(surf_labels_write(f, lab, 3) == 0, "write");
 	fclose(f);
 	f = mem(buf);
-	CHECK(surf_labels_read(f, "L", 3, &rl, err, sizeof(err)) == 0 &&
+	CHECK_COUNT(surf_labels_read(f, "L", 3, &rl, err, sizeof(err)) == 0 &&
 	      !memcmp(rl, lab, sizeof(lab)), "labels: %s", err);
 	fclose(f);
 	free(rl);
-	CHECK(!strcmp(surf_strerror(SURF_E_COLLINEAR), "all points are collinear"),
+	CHECK_COUNT(!strcmp(surf_strerror(SURF_E_COLLINEAR), "all points are collinear"),
 	      "strerror");
-	CHECK(strlen(surf_strerror(-5)) > 0 && strcmp(surf_strerror(-5), "unknown error"),
+	CHECK_COUNT(strlen(surf_strerror(-5)) > 0 && strcmp(surf_strerror(-5), "unknown error"),
 	      "errno text");
-	CHECK(!strcmp(surf_strerror(-9999), "unknown error"), "unknown");
+	CHECK_COUNT(!strcmp(surf_strerror(-9999), "unknown error"), "unknown");
 }
 
 /* ------------------------------------------------------------- export */
@@ -266,38 +257,38 @@ static void case_export(const char *which)
 	else
 		rc = surf_export_stl(f, p, 12, t, nt);
 	fclose(f);
-	CHECK(rc == 0, "%s: %s", which, surf_strerror(rc));
+	CHECK_COUNT(rc == 0, "%s: %s", which, surf_strerror(rc));
 	if (!strcmp(which, "ply_binary")) {
 		const char *h = ply_header("binary_little_endian");
 		const unsigned char *b = (const unsigned char *)buf + strlen(h);
 
-		CHECK(len == strlen(h) + 12 * 12 + nt * 13, "size %zu", len);
-		CHECK(!strncmp(buf, h, strlen(h)), "header:\n%.*s", (int)strlen(h), buf);
+		CHECK_COUNT(len == strlen(h) + 12 * 12 + nt * 13, "size %zu", len);
+		CHECK_COUNT(!strncmp(buf, h, strlen(h)), "header:\n%.*s", (int)strlen(h), buf);
 		for (k = 0; k < 12; k++)
-			CHECK(lef(b + 12 * k) == (float)p[k].x &&
+			CHECK_COUNT(lef(b + 12 * k) == (float)p[k].x &&
 			      lef(b + 12 * k + 4) == (float)p[k].y &&
 			      lef(b + 12 * k + 8) == (float)p[k].z, "vertex %zu", k);
 		b += 12 * 12;
 		for (k = 0; k < nt; k++)
-			CHECK(b[13 * k] == 3 && le32(b + 13 * k + 1) == t[k].v[0] &&
+			CHECK_COUNT(b[13 * k] == 3 && le32(b + 13 * k + 1) == t[k].v[0] &&
 			      le32(b + 13 * k + 5) == t[k].v[1] &&
 			      le32(b + 13 * k + 9) == t[k].v[2], "face %zu", k);
 	} else if (!strcmp(which, "ply_ascii")) {
 		const char *h = ply_header("ascii");
 		FILE *r;
 
-		CHECK(!strncmp(buf, h, strlen(h)), "header:\n%.*s", (int)strlen(h), buf);
+		CHECK_COUNT(!strncmp(buf, h, strlen(h)), "header:\n%.*s", (int)strlen(h), buf);
 		r = fmemopen(buf + strlen(h), len - strlen(h), "r");
 		for (k = 0; k < 12; k++) {
 			float x, y, z;
 
-			CHECK(fscanf(r, "%f %f %f", &x, &y, &z) == 3 && x == (float)p[k].x &&
+			CHECK_COUNT(fscanf(r, "%f %f %f", &x, &y, &z) == 3 && x == (float)p[k].x &&
 			      y == (float)p[k].y && z == (float)p[k].z, "vertex %zu", k);
 		}
 		for (k = 0; k < nt; k++) {
 			unsigned c, a, b2, d;
 
-			CHECK(fscanf(r, "%u %u %u %u", &c, &a, &b2, &d) == 4 && c == 3 &&
+			CHECK_COUNT(fscanf(r, "%u %u %u %u", &c, &a, &b2, &d) == 4 && c == 3 &&
 			      a == t[k].v[0] && b2 == t[k].v[1] && d == t[k].v[2],
 			      "face %zu", k);
 		}
@@ -312,26 +303,26 @@ static void case_export(const char *which)
 			unsigned a, b2, c;
 
 			if (sscanf(line, "v %lf %lf %lf", &x, &y, &z) == 3) {
-				CHECK(nv < 12 && fabs(x - p[nv].x) < 1e-9 &&
+				CHECK_COUNT(nv < 12 && fabs(x - p[nv].x) < 1e-9 &&
 				      fabs(y - p[nv].y) < 1e-9 && fabs(z - p[nv].z) < 1e-9,
 				      "v %zu", nv);
 				nv++;
 			} else if (sscanf(line, "f %u %u %u", &a, &b2, &c) == 3) {
-				CHECK(nf < nt && a == t[nf].v[0] + 1 && b2 == t[nf].v[1] + 1 &&
+				CHECK_COUNT(nf < nt && a == t[nf].v[0] + 1 && b2 == t[nf].v[1] + 1 &&
 				      c == t[nf].v[2] + 1, "f %zu", nf);
 				nf++;
 			} else {
-				CHECK(line[0] == '#', "unexpected line '%s'", line);
+				CHECK_COUNT(line[0] == '#', "unexpected line '%s'", line);
 			}
 		}
 		fclose(r);
-		CHECK(nv == 12 && nf == nt, "%zu v, %zu f", nv, nf);
+		CHECK_COUNT(nv == 12 && nf == nt, "%zu v, %zu f", nv, nf);
 	} else {
 		const unsigned char *b = (const unsigned char *)buf;
 
-		CHECK(len == 84 + 50 * nt, "size %zu", len);
-		CHECK(strncmp(buf, "solid", 5) != 0, "binary STL must not start with solid");
-		CHECK(le32(b + 80) == nt, "count %u", le32(b + 80));
+		CHECK_COUNT(len == 84 + 50 * nt, "size %zu", len);
+		CHECK_COUNT(strncmp(buf, "solid", 5) != 0, "binary STL must not start with solid");
+		CHECK_COUNT(le32(b + 80) == nt, "count %u", le32(b + 80));
 		for (k = 0; k < nt; k++) {
 			const unsigned char *rec = b + 84 + 50 * k;
 			int v, j;
@@ -344,7 +335,7 @@ static void case_export(const char *which)
 			double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz;
 			double nz = ux * vy - uy * vx, nl = sqrt(nx * nx + ny * ny + nz * nz);
 
-			CHECK(fabs(lef(rec) - nx / nl) < 1e-6 && fabs(lef(rec + 4) - ny / nl) < 1e-6 &&
+			CHECK_COUNT(fabs(lef(rec) - nx / nl) < 1e-6 && fabs(lef(rec + 4) - ny / nl) < 1e-6 &&
 			      fabs(lef(rec + 8) - nz / nl) < 1e-6 && lef(rec + 8) > 0,
 			      "normal %zu (toward the camera)", k);
 			for (v = 0; v < 3; v++)
@@ -352,7 +343,7 @@ static void case_export(const char *which)
 					const surf_point *q = &p[t[k].v[v]];
 					double want = j == 0 ? q->x : j == 1 ? q->y : q->z;
 
-					CHECK(lef(rec + 12 + 12 * v + 4 * j) == (float)want,
+					CHECK_COUNT(lef(rec + 12 + 12 * v + 4 * j) == (float)want,
 					      "tri %zu vertex %d", k, v);
 				}
 		}
@@ -362,9 +353,9 @@ static void case_export(const char *which)
 		surf_tri badt = { { 0, 1, 12 } };
 		FILE *z = fopen("/dev/null", "w");
 
-		CHECK(surf_export_ply(z, p, 12, &badt, 1, 1) == SURF_E_INDEX, "index");
-		CHECK(surf_export_stl(z, p, 12, &badt, 1) == SURF_E_INDEX, "index");
-		CHECK(surf_export_obj(z, p, 12, &badt, 1) == SURF_E_INDEX, "index");
+		CHECK_COUNT(surf_export_ply(z, p, 12, &badt, 1, 1) == SURF_E_INDEX, "index");
+		CHECK_COUNT(surf_export_stl(z, p, 12, &badt, 1) == SURF_E_INDEX, "index");
+		CHECK_COUNT(surf_export_obj(z, p, 12, &badt, 1) == SURF_E_INDEX, "index");
 		fclose(z);
 	}
 }
@@ -411,33 +402,33 @@ static void case_quality(const char *which)
 				t[m++] = (surf_tri){ { a, e, d } };
 			}
 		}
-	CHECK(surf_quality_compute(p, sizeof(p) / sizeof(p[0]), t, m, &q) == 0, "compute");
+	CHECK_COUNT(surf_quality_compute(p, sizeof(p) / sizeof(p[0]), t, m, &q) == 0, "compute");
 	if (!strcmp(which, "square_lattice")) {
-		CHECK(fabs(q.angle_ratio_2d - 0.5) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
-		CHECK(fabs(q.angle_ratio_3d - 0.5) < 1e-12, "3-D %.15f", q.angle_ratio_3d);
-		CHECK(fabs(q.area_2d - K * K * 64.0) < 1e-6, "area %f", q.area_2d);
-		CHECK(fabs(q.area_3d - q.area_2d) < 1e-6, "area 3-D %f", q.area_3d);
+		CHECK_COUNT(fabs(q.angle_ratio_2d - 0.5) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
+		CHECK_COUNT(fabs(q.angle_ratio_3d - 0.5) < 1e-12, "3-D %.15f", q.angle_ratio_3d);
+		CHECK_COUNT(fabs(q.area_2d - K * K * 64.0) < 1e-6, "area %f", q.area_2d);
+		CHECK_COUNT(fabs(q.area_3d - q.area_2d) < 1e-6, "area 3-D %f", q.area_3d);
 	} else if (!strcmp(which, "equilateral")) {
-		CHECK(fabs(q.angle_ratio_2d - 1) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
-		CHECK(fabs(q.area_2d - 2 * K * K * sqrt(3) / 4) < 1e-9, "area %f", q.area_2d);
+		CHECK_COUNT(fabs(q.angle_ratio_2d - 1) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
+		CHECK_COUNT(fabs(q.area_2d - 2 * K * K * sqrt(3) / 4) < 1e-9, "area %f", q.area_2d);
 	} else {
 		/* on z = x/2 the legs are 8*sqrt(1.25) and 8, still at right
 		 * angles: the smallest angle is atan(1/sqrt(1.25)) */
 		double want = atan2(1, sqrt(1.25)) / (M_PI / 2);
 
-		CHECK(fabs(q.angle_ratio_2d - 0.5) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
-		CHECK(fabs(q.angle_ratio_3d - want) < 1e-12, "3-D %.15f, want %.15f",
+		CHECK_COUNT(fabs(q.angle_ratio_2d - 0.5) < 1e-12, "2-D %.15f", q.angle_ratio_2d);
+		CHECK_COUNT(fabs(q.angle_ratio_3d - want) < 1e-12, "3-D %.15f, want %.15f",
 		      q.angle_ratio_3d, want);
-		CHECK(fabs(q.area_3d - q.area_2d * sqrt(1.25)) < 1e-6, "area 3-D %f vs %f",
+		CHECK_COUNT(fabs(q.area_3d - q.area_2d * sqrt(1.25)) < 1e-6, "area 3-D %f vs %f",
 		      q.area_3d, q.area_2d * sqrt(1.25));
 	}
-	CHECK(q.n_tris == m, "count");
+	CHECK_COUNT(q.n_tris == m, "count");
 	printf("%s: %zu triangles, ratio 2-D %.6f, 3-D %.6f, area %.3f / %.3f\n",
 	       which, q.n_tris, q.angle_ratio_2d, q.angle_ratio_3d, q.area_2d, q.area_3d);
 	t[0].v[2] = 100000;
-	CHECK(surf_quality_compute(p, sizeof(p) / sizeof(p[0]), t, m, &q) == SURF_E_INDEX,
+	CHECK_COUNT(surf_quality_compute(p, sizeof(p) / sizeof(p[0]), t, m, &q) == SURF_E_INDEX,
 	      "index");
-	CHECK(surf_quality_compute(p, 3, t, 0, &q) == SURF_E_EMPTY, "empty");
+	CHECK_COUNT(surf_quality_compute(p, 3, t, 0, &q) == SURF_E_EMPTY, "empty");
 }
 
 /* Every writer reports a full disk (/dev/full, unbuffered) as -EIO. */
@@ -470,7 +461,7 @@ static void case_eio(void)
 		case 6: rc = surf_tris_write(f, t, nt); break;
 		default: rc = surf_labels_write(f, lab, 1); break;
 		}
-		CHECK(rc == -EIO, "writer %d on a full disk: %d (%s)", k, rc,
+		CHECK_COUNT(rc == -EIO, "writer %d on a full disk: %d (%s)", k, rc,
 		      surf_strerror(rc));
 		fclose(f);
 	}

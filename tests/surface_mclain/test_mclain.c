@@ -11,6 +11,7 @@
 
 #include "surface/surface.h"
 #include "validate.h"
+#include "tests/check.h"
 
 #define SKIP 77
 
@@ -44,16 +45,6 @@ static uint64_t seed_from_env(uint64_t def)
 	return s && *s ? strtoull(s, NULL, 0) : def;
 }
 
-#define CHECK(cond, ...)                                                      \
-	do {                                                                  \
-		if (!(cond)) {                                                \
-			fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, \
-				__LINE__, #cond);                             \
-			fprintf(stderr, __VA_ARGS__);                         \
-			fprintf(stderr, "\n");                                \
-			return 1;                                             \
-		}                                                             \
-	} while (0)
 
 /*
  * Triangulates and validates. want_err != 0: expects that error. Returns

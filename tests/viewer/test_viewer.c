@@ -14,28 +14,19 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "tests/check.h"
 
 #define SKIP 77
 #define IMG_CAP ((size_t)2048 * 2048 * 4)
 
 static int failures;
 
-#define CHECK(cond, ...)                                                      \
-	do {                                                                  \
-		if (!(cond)) {                                                \
-			fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, \
-				__LINE__, #cond);                             \
-			fprintf(stderr, __VA_ARGS__);                         \
-			fputc('\n', stderr);                                  \
-			failures++;                                           \
-		}                                                             \
-	} while (0)
 
 /* Evaluates cond once (it may have side effects). */
 #define REQUIRE(cond, ...)                                                    \
 	do {                                                                  \
 		int req_ok_ = !!(cond);                                       \
-		CHECK(req_ok_, __VA_ARGS__);                                  \
+		CHECK_COUNT(req_ok_, __VA_ARGS__);                                  \
 		if (!req_ok_)                                                 \
 			return 1;                                             \
 	} while (0)
@@ -87,16 +78,16 @@ static int t_scene_bad_input(void)
 	int rc;
 
 	rc = vw_scene_new(p, 3, t, 2, &bad, &s);
-	CHECK(rc == VW_E_INDEX && bad == 1 && !s, "rc %d bad %zu", rc, bad);
-	CHECK(strstr(vw_strerror(rc), "does not exist") != NULL, "%s",
+	CHECK_COUNT(rc == VW_E_INDEX && bad == 1 && !s, "rc %d bad %zu", rc, bad);
+	CHECK_COUNT(strstr(vw_strerror(rc), "does not exist") != NULL, "%s",
 	      vw_strerror(rc));
 	rc = vw_scene_new(p, 3, t, 0, NULL, &s);
-	CHECK(rc == VW_E_EMPTY, "empty: rc %d", rc);
+	CHECK_COUNT(rc == VW_E_EMPTY, "empty: rc %d", rc);
 	rc = vw_scene_new(NULL, 0, NULL, 0, NULL, &s);
-	CHECK(rc == VW_E_EMPTY, "nothing: rc %d", rc);
+	CHECK_COUNT(rc == VW_E_EMPTY, "nothing: rc %d", rc);
 	p[2].z = NAN;
 	rc = vw_scene_new(p, 3, t, 1, &bad, &s);
-	CHECK(rc == VW_E_NONFINITE && bad == 2, "nan: rc %d", rc);
+	CHECK_COUNT(rc == VW_E_NONFINITE && bad == 2, "nan: rc %d", rc);
 	vw_scene_free(NULL);
 	return failures != 0;
 }
@@ -114,10 +105,10 @@ static int t_scene_bounds_area(void)
 	rc = vw_scene_new(b.pts, b.n_pts, b.tris, b.n_tris, NULL, &s);
 	REQUIRE(rc == 0, "scene: %s", vw_strerror(rc));
 	vw_scene_bounds(s, lo, hi);
-	CHECK(lo[0] == -160 && hi[0] == 160 && lo[1] == -200 && hi[1] == 200,
+	CHECK_COUNT(lo[0] == -160 && hi[0] == 160 && lo[1] == -200 && hi[1] == 200,
 	      "bounds %g %g %g %g", lo[0], hi[0], lo[1], hi[1]);
 	area = vw_scene_area_xy(s);
-	CHECK(fabs(area - 320.0 * 400.0) < 1e-6, "area %g", area);
+	CHECK_COUNT(fabs(area - 320.0 * 400.0) < 1e-6, "area %g", area);
 	vw_scene_free(s);
 	synth_free(&b);
 	return failures != 0;
@@ -139,18 +130,18 @@ static int t_scene_asym_symmetric(void)
 	a = malloc(b.n_pts * sizeof(*a));
 	rc = vw_asymmetry_compute(b.pts, b.n_pts, b.tris, b.n_tris, a, &xm);
 	REQUIRE(rc == 0, "asym: %s", vw_strerror(rc));
-	CHECK(fabs(xm - 25) < 0.5, "mid-line x %g, expected 25", xm);
+	CHECK_COUNT(fabs(xm - 25) < 0.5, "mid-line x %g, expected 25", xm);
 	for (i = 0; i < b.n_pts; i++) {
 		if (isnan(a[i])) {
 			n_nan++;
 			continue;
 		}
-		CHECK(fabs(a[i]) < 0.3, "point %zu: asym %g on a symmetric back", i,
+		CHECK_COUNT(fabs(a[i]) < 0.3, "point %zu: asym %g on a symmetric back", i,
 		      a[i]);
 	}
 	/* Only points near the lattice's left and right edges may lack a
 	 * mirror (the mid-line estimate is off by a fraction of a mm). */
-	CHECK(n_nan <= (size_t)2 * b.ny, "%zu points without a mirror", n_nan);
+	CHECK_COUNT(n_nan <= (size_t)2 * b.ny, "%zu points without a mirror", n_nan);
 	free(a);
 	synth_free(&b);
 	return failures != 0;
@@ -173,7 +164,7 @@ static int t_scene_asym_hump(void)
 	rc = vw_scene_new(b.pts, b.n_pts, b.tris, b.n_tris, NULL, &s);
 	REQUIRE(rc == 0, "scene: %s", vw_strerror(rc));
 	a = vw_scene_asymmetry(s, &xm);
-	CHECK(fabs(xm) < 0.5, "mid-line %g", xm);
+	CHECK_COUNT(fabs(xm) < 0.5, "mid-line %g", xm);
 	/* Ground truth: z(x) - z(mirror of x), analytically. */
 	for (i = 0; i < b.n_pts; i++) {
 		const surf_point *p = &b.pts[i];
@@ -185,20 +176,20 @@ static int t_scene_asym_hump(void)
 		if (fabs(a[i] - want) > worst)
 			worst = fabs(a[i] - want);
 	}
-	CHECK(worst < 0.35, "worst asymmetry error %g mm", worst);
+	CHECK_COUNT(worst < 0.35, "worst asymmetry error %g mm", worst);
 	/* The hump's own point is about +12, its mirror about -12. */
 	for (i = 0; i < b.n_pts; i++) {
 		if (fabs(b.pts[i].x - 60) < 3 && fabs(b.pts[i].y - 40) < 3 &&
 		    !isnan(a[i]))
-			CHECK(a[i] > 10, "hump point %zu asym %g", i, a[i]);
+			CHECK_COUNT(a[i] > 10, "hump point %zu asym %g", i, a[i]);
 		if (fabs(b.pts[i].x + 60) < 3 && fabs(b.pts[i].y - 40) < 3 &&
 		    !isnan(a[i]))
-			CHECK(a[i] < -10, "mirror point %zu asym %g", i, a[i]);
+			CHECK_COUNT(a[i] < -10, "mirror point %zu asym %g", i, a[i]);
 	}
 	vw_scene_range(s, VW_COLOR_ASYMMETRY, &lo, &hi);
-	CHECK(lo == -hi && hi >= 10 && hi <= 20, "asym range %g..%g", lo, hi);
+	CHECK_COUNT(lo == -hi && hi >= 10 && hi <= 20, "asym range %g..%g", lo, hi);
 	vw_scene_range(s, VW_COLOR_DEPTH, &lo, &hi);
-	CHECK(lo < hi && lo > -1450 && hi < -1300, "depth range %g..%g", lo, hi);
+	CHECK_COUNT(lo < hi && lo > -1450 && hi < -1300, "depth range %g..%g", lo, hi);
 	vw_scene_free(s);
 	synth_free(&b);
 	return failures != 0;
@@ -238,23 +229,23 @@ static int t_view_steps(void)
 
 	vw_view_init(&v);
 	axis_mat(0, 0, id);
-	CHECK(vw_steps_deg[v.step] == 5, "default step %g", vw_steps_deg[v.step]);
+	CHECK_COUNT(vw_steps_deg[v.step] == 5, "default step %g", vw_steps_deg[v.step]);
 	for (i = 0; i < 72; i++)
 		vw_view_rotate_step(&v, 1, 1);
-	CHECK(mat_dist(v.rot, id) < 1e-9, "72 x 5 deg is not a full turn");
+	CHECK_COUNT(mat_dist(v.rot, id) < 1e-9, "72 x 5 deg is not a full turn");
 	vw_view_step_change(&v, 1);
-	CHECK(vw_steps_deg[v.step] == 10, "step after + %g", vw_steps_deg[v.step]);
+	CHECK_COUNT(vw_steps_deg[v.step] == 10, "step after + %g", vw_steps_deg[v.step]);
 	for (i = 0; i < 20; i++)
 		vw_view_step_change(&v, 1);
-	CHECK(vw_steps_deg[v.step] == 90, "clamped at %g", vw_steps_deg[v.step]);
+	CHECK_COUNT(vw_steps_deg[v.step] == 90, "clamped at %g", vw_steps_deg[v.step]);
 	for (i = 0; i < 20; i++)
 		vw_view_step_change(&v, -1);
-	CHECK(vw_steps_deg[v.step] == 1, "clamped at %g", vw_steps_deg[v.step]);
+	CHECK_COUNT(vw_steps_deg[v.step] == 1, "clamped at %g", vw_steps_deg[v.step]);
 	vw_view_set_euler(&v, 0, 90, 0);
 	axis_mat(1, 90, m);
-	CHECK(mat_dist(v.rot, m) < 1e-12, "euler y 90");
+	CHECK_COUNT(mat_dist(v.rot, m) < 1e-12, "euler y 90");
 	vw_view_reset(&v);
-	CHECK(mat_dist(v.rot, id) < 1e-12 && v.zoom == 1, "reset");
+	CHECK_COUNT(mat_dist(v.rot, id) < 1e-12 && v.zoom == 1, "reset");
 	return failures != 0;
 }
 
@@ -294,33 +285,33 @@ static int t_editor_script(void)
 	REQUIRE(rc == 0, "new: %s", vw_strerror(rc));
 	/* Delete the lines from 2 to 5 (through 3 and 4). */
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
-	CHECK(vw_editor_pick(ed, 2) == 0, "%s", vw_editor_message(ed));
-	CHECK(vw_editor_pending(ed) == 2, "pending %u", vw_editor_pending(ed));
-	CHECK(vw_editor_pick(ed, 5) == 0, "%s", vw_editor_message(ed));
-	CHECK(vw_editor_gap_open(ed), "no gap after Delete-Line");
-	CHECK(vw_editor_mode(ed) == VW_ED_INSERT_LINE, "mode %d",
+	CHECK_COUNT(vw_editor_pick(ed, 2) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(vw_editor_pending(ed) == 2, "pending %u", vw_editor_pending(ed));
+	CHECK_COUNT(vw_editor_pick(ed, 5) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(vw_editor_gap_open(ed), "no gap after Delete-Line");
+	CHECK_COUNT(vw_editor_mode(ed) == VW_ED_INSERT_LINE, "mode %d",
 	      vw_editor_mode(ed));
 	bd = vw_editor_boundary(ed, &n);
-	CHECK(n == 16 && bd[0] == 5 && bd[15] == 2, "chain %zu: %u..%u", n, bd[0],
+	CHECK_COUNT(n == 16 && bd[0] == 5 && bd[15] == 2, "chain %zu: %u..%u", n, bd[0],
 	      bd[n - 1]);
 	/* Insert two lines: 2-9 and 9-5, which closes the gap. */
-	CHECK(vw_editor_pick(ed, 9) == 0, "%s", vw_editor_message(ed));
-	CHECK(vw_editor_pick(ed, 5) == 0, "%s", vw_editor_message(ed));
-	CHECK(!vw_editor_gap_open(ed), "gap still open");
+	CHECK_COUNT(vw_editor_pick(ed, 9) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(vw_editor_pick(ed, 5) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(!vw_editor_gap_open(ed), "gap still open");
 	bd = vw_editor_boundary(ed, &n);
-	CHECK(same(bd, n, want, 17), "boundary after the edit (%zu vertices)", n);
+	CHECK_COUNT(same(bd, n, want, 17), "boundary after the edit (%zu vertices)", n);
 	for (i = 0; i < n; i++)
-		CHECK(vw_editor_segment_inserted(ed, i) == (i >= 15),
+		CHECK_COUNT(vw_editor_segment_inserted(ed, i) == (i >= 15),
 		      "segment %zu inserted flag %d", i,
 		      vw_editor_segment_inserted(ed, i));
 	/* Delete an interior point. */
 	vw_editor_set_mode(ed, VW_ED_DELETE_POINT);
-	CHECK(vw_editor_pick(ed, 14) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(vw_editor_pick(ed, 14) == 0, "%s", vw_editor_message(ed));
 	/* Exit: the check passes and gives the expected outputs. */
 	rc = vw_editor_check(ed);
-	CHECK(rc == 0, "check: %s", vw_editor_message(ed));
+	CHECK_COUNT(rc == 0, "check: %s", vw_editor_message(ed));
 	n = vw_editor_deleted(ed, del, 4);
-	CHECK(n == 1 && del[0] == 14, "deleted %zu", n);
+	CHECK_COUNT(n == 1 && del[0] == 14, "deleted %zu", n);
 	vw_editor_free(ed);
 	return failures != 0;
 }
@@ -336,50 +327,50 @@ static int t_editor_refusals(void)
 	REQUIRE(vw_editor_new(p, 30, outline, 18, NULL, 0, NULL, &ed) == 0, "new");
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
 	rc = vw_editor_pick(ed, 9);
-	CHECK(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "not on the boundary"),
+	CHECK_COUNT(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "not on the boundary"),
 	      "interior pick: %d %s", rc, vw_editor_message(ed));
-	CHECK(vw_editor_pick(ed, 2) == 0, "first end");
+	CHECK_COUNT(vw_editor_pick(ed, 2) == 0, "first end");
 	rc = vw_editor_pick(ed, 2);
-	CHECK(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "different"),
+	CHECK_COUNT(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "different"),
 	      "same end twice: %s", vw_editor_message(ed));
 	vw_editor_set_mode(ed, VW_ED_INSERT_LINE);
 	rc = vw_editor_pick(ed, 9);
-	CHECK(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "no gap"),
+	CHECK_COUNT(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "no gap"),
 	      "insert without a gap: %s", vw_editor_message(ed));
 	vw_editor_set_mode(ed, VW_ED_INSERT_POINT);
 	rc = vw_editor_pick(ed, 9);
-	CHECK(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "not deleted"),
+	CHECK_COUNT(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "not deleted"),
 	      "insert a live point: %s", vw_editor_message(ed));
 	vw_editor_set_mode(ed, VW_ED_ZOOM);
-	CHECK(vw_editor_pick(ed, 9) == VW_E_REFUSED, "pick in zoom mode");
+	CHECK_COUNT(vw_editor_pick(ed, 9) == VW_E_REFUSED, "pick in zoom mode");
 	vw_editor_set_mode(ed, VW_ED_DELETE_POINT);
-	CHECK(vw_editor_pick(ed, 30) == VW_E_INDEX, "index 30 of 30");
-	CHECK(vw_editor_pick(ed, 14) == 0, "delete 14");
-	CHECK(vw_editor_pick(ed, 14) == VW_E_REFUSED, "delete 14 twice");
+	CHECK_COUNT(vw_editor_pick(ed, 30) == VW_E_INDEX, "index 30 of 30");
+	CHECK_COUNT(vw_editor_pick(ed, 14) == 0, "delete 14");
+	CHECK_COUNT(vw_editor_pick(ed, 14) == VW_E_REFUSED, "delete 14 twice");
 
 	/* Open a gap, then: tail again, a boundary point, a crossing. */
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
-	CHECK(vw_editor_pick(ed, 2) == 0 && vw_editor_pick(ed, 5) == 0, "gap");
-	CHECK(vw_editor_check(ed) == VW_E_NOT_SIMPLE &&
+	CHECK_COUNT(vw_editor_pick(ed, 2) == 0 && vw_editor_pick(ed, 5) == 0, "gap");
+	CHECK_COUNT(vw_editor_check(ed) == VW_E_NOT_SIMPLE &&
 		      strstr(vw_editor_message(ed), "open"),
 	      "save with a gap: %s", vw_editor_message(ed));
-	CHECK(vw_editor_pick(ed, 2) == VW_E_REFUSED, "tail as next point");
-	CHECK(vw_editor_pick(ed, 11) == VW_E_REFUSED &&
+	CHECK_COUNT(vw_editor_pick(ed, 2) == VW_E_REFUSED, "tail as next point");
+	CHECK_COUNT(vw_editor_pick(ed, 11) == VW_E_REFUSED &&
 		      strstr(vw_editor_message(ed), "on the boundary"),
 	      "boundary point: %s", vw_editor_message(ed));
-	CHECK(vw_editor_pick(ed, 14) == VW_E_REFUSED &&
+	CHECK_COUNT(vw_editor_pick(ed, 14) == VW_E_REFUSED &&
 		      strstr(vw_editor_message(ed), "deleted"),
 	      "deleted point: %s", vw_editor_message(ed));
-	CHECK(vw_editor_pick(ed, 9) == 0, "2-9");
-	CHECK(vw_editor_pick(ed, 8) == 0, "9-8");
+	CHECK_COUNT(vw_editor_pick(ed, 9) == 0, "2-9");
+	CHECK_COUNT(vw_editor_pick(ed, 8) == 0, "9-8");
 	/* 8-3 would cross 2-9. */
 	rc = vw_editor_pick(ed, 3);
-	CHECK(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "cross"),
+	CHECK_COUNT(rc == VW_E_REFUSED && strstr(vw_editor_message(ed), "cross"),
 	      "crossing: %s", vw_editor_message(ed));
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
-	CHECK(vw_editor_pick(ed, 0) == VW_E_REFUSED, "Delete-Line with a gap open");
+	CHECK_COUNT(vw_editor_pick(ed, 0) == VW_E_REFUSED, "Delete-Line with a gap open");
 	vw_editor_boundary(ed, &n);
-	CHECK(n == 18, "chain of %zu", n);
+	CHECK_COUNT(n == 18, "chain of %zu", n);
 	vw_editor_free(ed);
 	return failures != 0;
 }
@@ -393,7 +384,7 @@ static int t_editor_undo(void)
 
 	lattice(p);
 	REQUIRE(vw_editor_new(p, 30, outline, 18, NULL, 0, NULL, &ed) == 0, "new");
-	CHECK(vw_editor_undo(ed) == VW_E_NOTHING, "undo of nothing");
+	CHECK_COUNT(vw_editor_undo(ed) == VW_E_NOTHING, "undo of nothing");
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
 	vw_editor_pick(ed, 2);
 	vw_editor_pick(ed, 5);
@@ -402,28 +393,28 @@ static int t_editor_undo(void)
 	vw_editor_set_mode(ed, VW_ED_DELETE_POINT);
 	vw_editor_pick(ed, 14);
 	/* A boundary vertex: taken out, its neighbours joined. */
-	CHECK(vw_editor_pick(ed, 27) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(vw_editor_pick(ed, 27) == 0, "%s", vw_editor_message(ed));
 	bd = vw_editor_boundary(ed, &n);
-	CHECK(n == 16 && vw_editor_point_deleted(ed, 27), "after deleting 27");
-	CHECK(vw_editor_check(ed) == 0, "%s", vw_editor_message(ed));
+	CHECK_COUNT(n == 16 && vw_editor_point_deleted(ed, 27), "after deleting 27");
+	CHECK_COUNT(vw_editor_check(ed) == 0, "%s", vw_editor_message(ed));
 
-	CHECK(vw_editor_undo(ed) == 0, "undo 27");
-	CHECK(!vw_editor_point_deleted(ed, 27), "27 back");
-	CHECK(vw_editor_undo(ed) == 0 && !vw_editor_point_deleted(ed, 14),
+	CHECK_COUNT(vw_editor_undo(ed) == 0, "undo 27");
+	CHECK_COUNT(!vw_editor_point_deleted(ed, 27), "27 back");
+	CHECK_COUNT(vw_editor_undo(ed) == 0 && !vw_editor_point_deleted(ed, 14),
 	      "undo 14");
-	CHECK(vw_editor_undo(ed) == 0 && vw_editor_gap_open(ed), "gap reopened");
-	CHECK(vw_editor_undo(ed) == 0, "undo 2-9");
+	CHECK_COUNT(vw_editor_undo(ed) == 0 && vw_editor_gap_open(ed), "gap reopened");
+	CHECK_COUNT(vw_editor_undo(ed) == 0, "undo 2-9");
 	bd = vw_editor_boundary(ed, &n);
-	CHECK(n == 16 && bd[n - 1] == 2, "chain ends at 2 again");
-	CHECK(vw_editor_undo(ed) == 0, "undo the Delete-Line");
+	CHECK_COUNT(n == 16 && bd[n - 1] == 2, "chain ends at 2 again");
+	CHECK_COUNT(vw_editor_undo(ed) == 0, "undo the Delete-Line");
 	bd = vw_editor_boundary(ed, &n);
-	CHECK(same(bd, n, outline, 18), "original boundary restored");
-	CHECK(!vw_editor_gap_open(ed), "closed");
-	CHECK(vw_editor_undo(ed) == VW_E_NOTHING, "nothing left");
+	CHECK_COUNT(same(bd, n, outline, 18), "original boundary restored");
+	CHECK_COUNT(!vw_editor_gap_open(ed), "closed");
+	CHECK_COUNT(vw_editor_undo(ed) == VW_E_NOTHING, "nothing left");
 	/* A half-made Delete-Line pick is dropped by undo, not counted. */
 	vw_editor_set_mode(ed, VW_ED_DELETE_LINE);
 	vw_editor_pick(ed, 4);
-	CHECK(vw_editor_undo(ed) == 0 && vw_editor_pending(ed) == UINT32_MAX,
+	CHECK_COUNT(vw_editor_undo(ed) == 0 && vw_editor_pending(ed) == UINT32_MAX,
 	      "pending dropped");
 	vw_editor_free(ed);
 	return failures != 0;
@@ -440,38 +431,38 @@ static int t_editor_click_zoom(void)
 	REQUIRE(vw_editor_new(p, 30, outline, 18, NULL, 0, NULL, &ed) == 0, "new");
 	vw_editor_set_mode(ed, VW_ED_DELETE_POINT);
 	vw_editor_project(ed, 14, w, h, &x, &y);
-	CHECK(vw_editor_click(ed, x + 3, y - 2, w, h) == 0, "%s",
+	CHECK_COUNT(vw_editor_click(ed, x + 3, y - 2, w, h) == 0, "%s",
 	      vw_editor_message(ed));
-	CHECK(vw_editor_point_deleted(ed, 14), "clicked point not deleted");
-	CHECK(vw_editor_click(ed, 2, 2, w, h) == VW_E_REFUSED, "empty corner");
+	CHECK_COUNT(vw_editor_point_deleted(ed, 14), "clicked point not deleted");
+	CHECK_COUNT(vw_editor_click(ed, 2, 2, w, h) == VW_E_REFUSED, "empty corner");
 	vw_editor_set_mode(ed, VW_ED_INSERT_POINT);
 	vw_editor_project(ed, 15, w, h, &x, &y);
 	/* 15 is live; the nearest deleted point is 14, one lattice step
 	 * away, more than 15 px at this size: refused. */
-	CHECK(vw_editor_click(ed, x, y, w, h) == VW_E_REFUSED, "%s",
+	CHECK_COUNT(vw_editor_click(ed, x, y, w, h) == VW_E_REFUSED, "%s",
 	      vw_editor_message(ed));
 	vw_editor_project(ed, 14, w, h, &x, &y);
-	CHECK(vw_editor_click(ed, x, y, w, h) == 0 &&
+	CHECK_COUNT(vw_editor_click(ed, x, y, w, h) == 0 &&
 		      !vw_editor_point_deleted(ed, 14),
 	      "re-insert by click");
 
 	/* Zoom: the first click centres, the next doubles. */
 	vw_editor_set_mode(ed, VW_ED_ZOOM);
 	vw_editor_project(ed, 0, w, h, &x, &y);
-	CHECK(vw_editor_click(ed, x, y, w, h) == 0, "zoom centre");
+	CHECK_COUNT(vw_editor_click(ed, x, y, w, h) == 0, "zoom centre");
 	vw_editor_project(ed, 0, w, h, &cx, &cy);
-	CHECK(fabs(cx - w / 2.0) < 1e-6 &&
+	CHECK_COUNT(fabs(cx - w / 2.0) < 1e-6 &&
 		      fabs(cy - (30 + (h - 30 - 52) / 2.0)) < 1e-6,
 	      "centre at %g %g", cx, cy);
 	vw_editor_project(ed, 29, w, h, &x29, &y29);
-	CHECK(vw_editor_click(ed, 5, 5, w, h) == 0, "zoom x2");
+	CHECK_COUNT(vw_editor_click(ed, 5, 5, w, h) == 0, "zoom x2");
 	vw_editor_project(ed, 29, w, h, &x29b, &y29b);
-	CHECK(fabs((x29b - cx) - 2 * (x29 - cx)) < 1e-6 &&
+	CHECK_COUNT(fabs((x29b - cx) - 2 * (x29 - cx)) < 1e-6 &&
 		      fabs((y29b - cy) - 2 * (y29 - cy)) < 1e-6,
 	      "doubled");
 	vw_editor_reset_view(ed);
 	vw_editor_set_mode(ed, VW_ED_ROTATE);
-	CHECK(vw_editor_click(ed, x, y, w, h) == VW_E_REFUSED, "click in rotation");
+	CHECK_COUNT(vw_editor_click(ed, x, y, w, h) == VW_E_REFUSED, "click in rotation");
 	/* 90 degrees about y: x goes into depth, so 5 projects onto 0's
 	 * column (their z differs by 0.5 mm only). */
 	vw_editor_step_change(ed, 1);
@@ -483,11 +474,11 @@ static int t_editor_click_zoom(void)
 	vw_editor_project(ed, 0, w, h, &x, &y);
 	vw_editor_project(ed, 5, w, h, &cx, &cy);
 	/* 0.5 mm of depth apart at about 142 px/mm; 5 mm apart before. */
-	CHECK(fabs(x - cx) < 80 && fabs(y - cy) < 1e-6, "rotated: %g vs %g", x, cx);
+	CHECK_COUNT(fabs(x - cx) < 80 && fabs(y - cy) < 1e-6, "rotated: %g vs %g", x, cx);
 	vw_editor_reset_view(ed);
 	vw_editor_project(ed, 0, w, h, &x, &y);
 	vw_editor_project(ed, 5, w, h, &cx, &cy);
-	CHECK(fabs(x - cx) > 400, "unrotated: %g vs %g", x, cx);
+	CHECK_COUNT(fabs(x - cx) > 400, "unrotated: %g vs %g", x, cx);
 	vw_editor_free(ed);
 	return failures != 0;
 }
@@ -503,16 +494,16 @@ static int t_editor_bad_input(void)
 	memcpy(b, outline, sizeof(b));
 	b[7] = 99;
 	rc = vw_editor_new(p, 30, b, 18, NULL, 0, &bad, &ed);
-	CHECK(rc == VW_E_INDEX && bad == 99 && !ed, "missing point: %d", rc);
+	CHECK_COUNT(rc == VW_E_INDEX && bad == 99 && !ed, "missing point: %d", rc);
 	b[7] = 0;
 	rc = vw_editor_new(p, 30, b, 18, NULL, 0, &bad, &ed);
-	CHECK(rc == VW_E_INDEX && bad == 0, "vertex twice: %d", rc);
+	CHECK_COUNT(rc == VW_E_INDEX && bad == 0, "vertex twice: %d", rc);
 	rc = vw_editor_new(p, 30, outline, 18, &outline[3], 1, &bad, &ed);
-	CHECK(rc == VW_E_INDEX && bad == 3, "deleted on the boundary: %d", rc);
+	CHECK_COUNT(rc == VW_E_INDEX && bad == 3, "deleted on the boundary: %d", rc);
 	rc = vw_editor_new(p, 0, outline, 18, NULL, 0, &bad, &ed);
-	CHECK(rc == VW_E_EMPTY, "no points: %d", rc);
+	CHECK_COUNT(rc == VW_E_EMPTY, "no points: %d", rc);
 	rc = vw_editor_new(p, 30, outline, 2, NULL, 0, &bad, &ed);
-	CHECK(rc == VW_E_EMPTY, "2-vertex boundary: %d", rc);
+	CHECK_COUNT(rc == VW_E_EMPTY, "2-vertex boundary: %d", rc);
 	vw_editor_free(NULL);
 	return failures != 0;
 }
@@ -528,7 +519,7 @@ static int t_editor_clockwise(void)
 	for (i = 0; i < 18; i++)
 		b[i] = outline[17 - i];
 	REQUIRE(vw_editor_new(p, 30, b, 18, NULL, 0, NULL, &ed) == 0, "new");
-	CHECK(vw_editor_check(ed) == VW_E_NOT_SIMPLE &&
+	CHECK_COUNT(vw_editor_check(ed) == VW_E_NOT_SIMPLE &&
 		      strstr(vw_editor_message(ed), "clockwise"),
 	      "%s", vw_editor_message(ed));
 	vw_editor_free(ed);
@@ -620,9 +611,9 @@ static int t_snapshot_coverage(void)
 	share = (double)covered / ((double)w * h);
 	fprintf(stderr, "covered %zu px (%.1f %% of the image), expected %.0f\n",
 		covered, 100 * share, expect);
-	CHECK(fabs(covered - expect) < 0.02 * expect, "covered %zu vs %.0f",
+	CHECK_COUNT(fabs(covered - expect) < 0.02 * expect, "covered %zu vs %.0f",
 	      covered, expect);
-	CHECK(fabs(bx0 - x0) <= 1.5 && fabs(bx1 + 1 - x1) <= 1.5 &&
+	CHECK_COUNT(fabs(bx0 - x0) <= 1.5 && fabs(bx1 + 1 - x1) <= 1.5 &&
 		      fabs(by0 - y0) <= 1.5 && fabs(by1 + 1 - y1) <= 1.5,
 	      "box %d..%d x %d..%d vs %.1f..%.1f x %.1f..%.1f", bx0, bx1, by0,
 	      by1, x0, x1, y0, y1);
@@ -681,15 +672,15 @@ static int t_snapshot_light(void)
 		l1, r1, l2, r2);
 	/* The dome's left half faces left: lit from the left it is the
 	 * brighter half, lit from the right the darker. */
-	CHECK(l1 > r1 + 0.05, "lit from the left: %.3f vs %.3f", l1, r1);
-	CHECK(r2 > l2 + 0.05, "lit from the right: %.3f vs %.3f", l2, r2);
-	CHECK(fabs(l1 - r2) < 0.02, "mirror lighting should mirror: %.3f %.3f",
+	CHECK_COUNT(l1 > r1 + 0.05, "lit from the left: %.3f vs %.3f", l1, r1);
+	CHECK_COUNT(r2 > l2 + 0.05, "lit from the right: %.3f vs %.3f", l2, r2);
+	CHECK_COUNT(fabs(l1 - r2) < 0.02, "mirror lighting should mirror: %.3f %.3f",
 	      l1, r2);
 	/* No diffuse term: flat ambient, the halves equal. */
 	v.diffuse = 0;
 	REQUIRE(vw_offscreen_draw_scene(o, f.s, &v, img) == 0, "draw");
 	halves(img, w, h, aw, &l2, &r2);
-	CHECK(l2 < l1 && fabs(l2 - r2) < 0.02, "ambient only: %.3f %.3f", l2, r2);
+	CHECK_COUNT(l2 < l1 && fabs(l2 - r2) < 0.02, "ambient only: %.3f %.3f", l2, r2);
 	free(img);
 	fixture_free(&f);
 	vw_offscreen_close(o);
@@ -733,8 +724,8 @@ static int t_snapshot_edges(void)
 	fprintf(stderr, "edge pixels: off %zu, on %zu, off again %zu\n", off, on,
 		again);
 	/* 40 x 50 cells of ~9 px: each cell's 3 edges give ~25 px. */
-	CHECK(off < 50 && again == off, "edges off: %zu, %zu", off, again);
-	CHECK(on > 20000, "edges on: %zu", on);
+	CHECK_COUNT(off < 50 && again == off, "edges off: %zu, %zu", off, again);
+	CHECK_COUNT(on > 20000, "edges on: %zu", on);
 	free(img);
 	fixture_free(&f);
 	vw_offscreen_close(o);
@@ -761,13 +752,13 @@ static int t_snapshot_back_side(void)
 	REQUIRE(vw_offscreen_draw_scene(o, f.s, &v, front) == 0, "draw");
 	rgb_at(front, w, aw / 2, h / 2, c);
 	/* The centre is the nearest part of the dome: red in depth. */
-	CHECK(c[0] > 1.8 * c[1] && c[0] > 2 * c[2], "front centre %.2f %.2f %.2f",
+	CHECK_COUNT(c[0] > 1.8 * c[1] && c[0] > 2 * c[2], "front centre %.2f %.2f %.2f",
 	      c[0], c[1], c[2]);
 	vw_view_rotate(&v, 1, 180);
 	REQUIRE(vw_offscreen_draw_scene(o, f.s, &v, back) == 0, "draw");
 	rgb_at(back, w, aw / 2, h / 2, c);
 	/* From behind: the back-face colour (beige), not the depth map. */
-	CHECK(c[1] > 0.8 * c[0] && c[2] > 0.7 * c[0], "back centre %.2f %.2f %.2f",
+	CHECK_COUNT(c[1] > 0.8 * c[0] && c[2] > 0.7 * c[0], "back centre %.2f %.2f %.2f",
 	      c[0], c[1], c[2]);
 	/* The silhouette is mirrored about the drawing area's centre: the
 	 * cut corner moves from top-left to top-right. */
@@ -785,8 +776,8 @@ static int t_snapshot_back_side(void)
 		}
 	fprintf(stderr, "mirrored agreement %.4f, unmirrored %.4f\n",
 		(double)agree / total, (double)same_unmirrored / total);
-	CHECK(agree > 0.99 * total, "mirrored silhouette %zu of %zu", agree, total);
-	CHECK(same_unmirrored < 0.97 * total, "unmirrored should differ");
+	CHECK_COUNT(agree > 0.99 * total, "mirrored silhouette %zu of %zu", agree, total);
+	CHECK_COUNT(same_unmirrored < 0.97 * total, "unmirrored should differ");
 	free(front);
 	free(back);
 	fixture_free(&f);
@@ -821,9 +812,9 @@ static int t_snapshot_asymmetry(void)
 	fprintf(stderr, "hump %.2f %.2f %.2f  mirror %.2f %.2f %.2f  flat %.2f "
 			"%.2f %.2f\n",
 		c[0], c[1], c[2], d[0], d[1], d[2], e[0], e[1], e[2]);
-	CHECK(c[0] > c[2] + 0.3, "hump is red");
-	CHECK(d[2] > d[0] + 0.3, "mirror is blue");
-	CHECK(e[0] > 0.85 && e[1] > 0.85 && e[2] > 0.85, "symmetric part white");
+	CHECK_COUNT(c[0] > c[2] + 0.3, "hump is red");
+	CHECK_COUNT(d[2] > d[0] + 0.3, "mirror is blue");
+	CHECK_COUNT(e[0] > 0.85 && e[1] > 0.85 && e[2] > 0.85, "symmetric part white");
 	free(img);
 	fixture_free(&f);
 	vw_offscreen_close(o);
@@ -856,7 +847,7 @@ static int t_snapshot_png(void)
 	pi.version = PNG_IMAGE_VERSION;
 	REQUIRE(png_image_begin_read_from_memory(&pi, buf, len), "decode: %s",
 		pi.message);
-	CHECK(pi.width == (unsigned)w && pi.height == (unsigned)h, "size");
+	CHECK_COUNT(pi.width == (unsigned)w && pi.height == (unsigned)h, "size");
 	pi.format = PNG_FORMAT_RGBA;
 	back = malloc(PNG_IMAGE_SIZE(pi));
 	REQUIRE(png_image_finish_read(&pi, NULL, back, 0, NULL), "read");
@@ -866,8 +857,8 @@ static int t_snapshot_png(void)
 
 			diff += memcmp(&img[i], &back[i], 3) != 0;
 		}
-	CHECK(diff == 0, "%zu pixels differ after the round trip", diff);
-	CHECK(vw_png_write(NULL, img, w, h) == -EINVAL, "NULL file");
+	CHECK_COUNT(diff == 0, "%zu pixels differ after the round trip", diff);
+	CHECK_COUNT(vw_png_write(NULL, img, w, h) == -EINVAL, "NULL file");
 	free(back);
 	free(buf);
 	free(img);
@@ -916,8 +907,8 @@ static int t_snapshot_editor(void)
 	del1 = count_color(img, w, h, 242, 51, 51);
 	fprintf(stderr, "inserted-line px %zu -> %zu, deleted px %zu -> %zu\n",
 		ins0, ins1, del0, del1);
-	CHECK(ins0 == 0 && ins1 > 200, "inserted lines drawn in their colour");
-	CHECK(del0 == 0 && del1 >= 30, "deleted point drawn in its colour");
+	CHECK_COUNT(ins0 == 0 && ins1 > 200, "inserted lines drawn in their colour");
+	CHECK_COUNT(del0 == 0 && del1 >= 30, "deleted point drawn in its colour");
 	free(img);
 	vw_editor_free(ed);
 	vw_offscreen_close(o);
@@ -960,24 +951,24 @@ static int t_snapshot_preview(void)
 	/* The image fills 640 x 400 at scale 2: the ramp's ends are black
 	 * and white (12-bit full scale), the middle mid-grey. */
 	rgb_at(img, w, 1, 20, c);
-	CHECK(c[0] < 0.03, "left end %.3f", c[0]);
+	CHECK_COUNT(c[0] < 0.03, "left end %.3f", c[0]);
 	rgb_at(img, w, 638, 20, c);
-	CHECK(c[0] > 0.97, "right end %.3f", c[0]);
+	CHECK_COUNT(c[0] > 0.97, "right end %.3f", c[0]);
 	rgb_at(img, w, 320, 20, c);
-	CHECK(fabs(c[0] - 0.5) < 0.03 && c[0] == c[2], "middle %.3f", c[0]);
+	CHECK_COUNT(fabs(c[0] - 0.5) < 0.03 && c[0] == c[2], "middle %.3f", c[0]);
 	for (k = 0; k < VW_MARK_N_STATES; k++) {
 		const uint8_t *p = img + ((size_t)(2 * 100 + 1) * w +
 					  (size_t)(2 * (40 + 50 * k) + 1)) * 4;
 
-		CHECK(abs(p[0] - want[k][0]) < 4 && abs(p[1] - want[k][1]) < 4 &&
+		CHECK_COUNT(abs(p[0] - want[k][0]) < 4 && abs(p[1] - want[k][1]) < 4 &&
 			      abs(p[2] - want[k][2]) < 4,
 		      "mark %d: %d %d %d", k, p[0], p[1], p[2]);
 	}
 	/* The status bar at the bottom has text in it. */
-	CHECK(count_color(img, w, h, 235, 235, 235) > 50, "no status text");
+	CHECK_COUNT(count_color(img, w, h, 235, 235, 235) > 50, "no status text");
 	/* Bad images are refused, not drawn. */
 	f.image.stride = 10;
-	CHECK(vw_offscreen_draw_preview(o, &f, img) == -EINVAL, "short stride");
+	CHECK_COUNT(vw_offscreen_draw_preview(o, &f, img) == -EINVAL, "short stride");
 	free(img);
 	free(pix);
 	vw_offscreen_close(o);
@@ -1019,11 +1010,11 @@ static int t_window_open(void)
 	}
 	REQUIRE(vw_window_draw(win) == 0, "draw");
 	img = malloc(IMG_CAP);
-	CHECK(vw_window_read(win, img, 16, &w, &h) == -ENOSPC, "small buffer");
+	CHECK_COUNT(vw_window_read(win, img, 16, &w, &h) == -ENOSPC, "small buffer");
 	REQUIRE(vw_window_read(win, img, IMG_CAP, &w, &h) == 0, "read");
 	vw_scene_bounds(f.s, lo, hi);
 	/* Sized to the data: the drawing area has the x-y box's aspect. */
-	CHECK(fabs((double)(w - vw_view_bar_width(vw_window_view(win), w)) / h -
+	CHECK_COUNT(fabs((double)(w - vw_view_bar_width(vw_window_view(win), w)) / h -
 		   (hi[0] - lo[0]) / (hi[1] - lo[1])) < 0.01,
 	      "window %dx%d", w, h);
 	for (y = 0; y < h - 20; y++)
@@ -1031,10 +1022,10 @@ static int t_window_open(void)
 			covered += !is_bg(img, w, x, y);
 	fprintf(stderr, "window %dx%d, %.1f %% covered\n", w, h,
 		100.0 * covered / ((double)w * h));
-	CHECK(covered > 0.55 * w * h, "covered %zu", covered);
-	CHECK(!vw_window_should_close(win), "closing by itself");
+	CHECK_COUNT(covered > 0.55 * w * h, "covered %zu", covered);
+	CHECK_COUNT(!vw_window_should_close(win), "closing by itself");
 	vw_glfw_key(vw_window_glfw(win), GLFW_KEY_E, 0, GLFW_PRESS, 0);
-	CHECK(vw_window_should_close(win), "E does not exit");
+	CHECK_COUNT(vw_window_should_close(win), "E does not exit");
 	free(img);
 	vw_window_close(win);
 	fixture_free(&f);
@@ -1062,32 +1053,32 @@ static int t_window_keys(void)
 	axis_mat(0, 0, id);
 	vw_glfw_key(gw, GLFW_KEY_RIGHT, 0, GLFW_PRESS, 0);
 	axis_mat(1, 5, m);
-	CHECK(mat_dist(v->rot, m) < 1e-12, "RIGHT: +5 about y");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-12, "RIGHT: +5 about y");
 	vw_glfw_key(gw, GLFW_KEY_RIGHT, 0, GLFW_RELEASE, 0);
-	CHECK(mat_dist(v->rot, m) < 1e-12, "release does nothing");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-12, "release does nothing");
 	vw_glfw_key(gw, GLFW_KEY_LEFT, 0, GLFW_REPEAT, 0);
-	CHECK(mat_dist(v->rot, id) < 1e-12, "LEFT (repeat): back");
+	CHECK_COUNT(mat_dist(v->rot, id) < 1e-12, "LEFT (repeat): back");
 	vw_glfw_char(gw, '+');
-	CHECK(vw_steps_deg[v->step] == 10, "+ -> 10");
+	CHECK_COUNT(vw_steps_deg[v->step] == 10, "+ -> 10");
 	vw_glfw_key(gw, GLFW_KEY_DOWN, 0, GLFW_PRESS, 0);
 	axis_mat(0, 10, m);
-	CHECK(mat_dist(v->rot, m) < 1e-12, "DOWN: +10 about x");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-12, "DOWN: +10 about x");
 	vw_glfw_key(gw, GLFW_KEY_R, 0, GLFW_PRESS, 0);
-	CHECK(mat_dist(v->rot, id) < 1e-12, "R resets");
+	CHECK_COUNT(mat_dist(v->rot, id) < 1e-12, "R resets");
 	vw_glfw_key(gw, GLFW_KEY_LEFT, 0, GLFW_PRESS, GLFW_MOD_SHIFT);
 	axis_mat(2, 10, m);
-	CHECK(mat_dist(v->rot, m) < 1e-12, "Shift+LEFT: +10 about z");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-12, "Shift+LEFT: +10 about z");
 	vw_glfw_key(gw, GLFW_KEY_RIGHT, 0, GLFW_PRESS, GLFW_MOD_ALT);
-	CHECK(mat_dist(v->rot, id) < 1e-12, "Alt+RIGHT: back");
+	CHECK_COUNT(mat_dist(v->rot, id) < 1e-12, "Alt+RIGHT: back");
 	vw_glfw_char(gw, '-');
 	vw_glfw_char(gw, '-');
-	CHECK(vw_steps_deg[v->step] == 2, "- - -> 2");
+	CHECK_COUNT(vw_steps_deg[v->step] == 2, "- - -> 2");
 	vw_glfw_key(gw, GLFW_KEY_F1, 0, GLFW_PRESS, 0);
-	CHECK(v->help, "F1 shows help");
+	CHECK_COUNT(v->help, "F1 shows help");
 	vw_glfw_key(gw, GLFW_KEY_H, 0, GLFW_PRESS, 0);
-	CHECK(!v->help, "H hides it");
+	CHECK_COUNT(!v->help, "H hides it");
 	vw_glfw_key(gw, GLFW_KEY_C, 0, GLFW_PRESS, 0);
-	CHECK(v->color == VW_COLOR_ASYMMETRY, "C: asymmetry");
+	CHECK_COUNT(v->color == VW_COLOR_ASYMMETRY, "C: asymmetry");
 	vw_glfw_key(gw, GLFW_KEY_C, 0, GLFW_PRESS, 0);
 
 	/* '.' toggles edges: on screen too. */
@@ -1098,20 +1089,20 @@ static int t_window_keys(void)
 	aw = w - vw_view_bar_width(v, w);
 	e0 = count_edges(img, w, h, aw);
 	vw_glfw_key(gw, GLFW_KEY_PERIOD, 0, GLFW_PRESS, 0);
-	CHECK(v->edges, ". turns edges on");
+	CHECK_COUNT(v->edges, ". turns edges on");
 	REQUIRE(vw_window_draw(win) == 0, "draw");
 	REQUIRE(vw_window_read(win, img2, IMG_CAP, &w, &h) == 0, "read");
 	e1 = count_edges(img2, w, h, aw);
 	fprintf(stderr, "edge pixels %zu -> %zu\n", e0, e1);
-	CHECK(e0 < 50 && e1 > 20000, "edges on screen %zu -> %zu", e0, e1);
+	CHECK_COUNT(e0 < 50 && e1 > 20000, "edges on screen %zu -> %zu", e0, e1);
 	/* A rotation changes the picture. */
 	vw_glfw_key(gw, GLFW_KEY_PERIOD, 0, GLFW_PRESS, 0);
 	vw_glfw_key(gw, GLFW_KEY_RIGHT, 0, GLFW_PRESS, 0);
 	REQUIRE(vw_window_draw(win) == 0, "draw");
 	REQUIRE(vw_window_read(win, img2, IMG_CAP, &w, &h) == 0, "read");
-	CHECK(memcmp(img, img2, (size_t)w * h * 4) != 0, "rotation not shown");
+	CHECK_COUNT(memcmp(img, img2, (size_t)w * h * 4) != 0, "rotation not shown");
 	vw_glfw_key(gw, GLFW_KEY_ESCAPE, 0, GLFW_PRESS, 0);
-	CHECK(vw_window_should_close(win), "Esc exits");
+	CHECK_COUNT(vw_window_should_close(win), "Esc exits");
 	free(img);
 	free(img2);
 	vw_window_close(win);
@@ -1143,18 +1134,18 @@ static int t_window_mouse(void)
 	vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
 	vw_glfw_cursor_pos(gw, 300, 300);
 	axis_mat(1, 30, m);
-	CHECK(mat_dist(v->rot, m) < 1e-9, "orbit about y");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-9, "orbit about y");
 	/* Right drag: pan, y up. */
 	vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_RIGHT, GLFW_PRESS, 0);
 	vw_glfw_cursor_pos(gw, 320, 290);
 	vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_RIGHT, GLFW_RELEASE, 0);
-	CHECK(v->pan[0] == 20 && v->pan[1] == 10, "pan %g %g", v->pan[0],
+	CHECK_COUNT(v->pan[0] == 20 && v->pan[1] == 10, "pan %g %g", v->pan[0],
 	      v->pan[1]);
-	CHECK(mat_dist(v->rot, m) < 1e-9, "pan does not rotate");
+	CHECK_COUNT(mat_dist(v->rot, m) < 1e-9, "pan does not rotate");
 	vw_glfw_scroll(gw, 0, 2);
-	CHECK(fabs(v->zoom - 1.21) < 1e-12, "zoom %g", v->zoom);
+	CHECK_COUNT(fabs(v->zoom - 1.21) < 1e-12, "zoom %g", v->zoom);
 	vw_glfw_key(gw, GLFW_KEY_R, 0, GLFW_PRESS, 0);
-	CHECK(v->zoom == 1 && v->pan[0] == 0, "R resets zoom and pan");
+	CHECK_COUNT(v->zoom == 1 && v->pan[0] == 0, "R resets zoom and pan");
 	REQUIRE(vw_window_draw(win) == 0, "draw");
 	vw_window_close(win);
 	fixture_free(&f);
@@ -1188,28 +1179,28 @@ static int t_window_editor(void)
 	img = malloc(IMG_CAP);
 	REQUIRE(vw_editor_window_read(ew, img, IMG_CAP, &w, &h) == 0, "read");
 	vw_glfw_key(gw, GLFW_KEY_3, 0, GLFW_PRESS, 0);
-	CHECK(vw_editor_mode(ed) == VW_ED_DELETE_LINE, "3: Delete-Line");
+	CHECK_COUNT(vw_editor_mode(ed) == VW_ED_DELETE_LINE, "3: Delete-Line");
 	for (i = 0; i < 4; i++) {
 		vw_editor_project(ed, picks[i], w, h, &x, &y);
 		vw_glfw_cursor_pos(gw, x + 1, y + 1);
 		vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
 		vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_LEFT, GLFW_RELEASE, 0);
-		CHECK(!strstr(vw_editor_message(ed), "cross") &&
+		CHECK_COUNT(!strstr(vw_editor_message(ed), "cross") &&
 			      !strstr(vw_editor_message(ed), "no point"),
 		      "pick %u: %s", picks[i], vw_editor_message(ed));
 	}
-	CHECK(!vw_editor_gap_open(ed), "gap closed by clicks");
+	CHECK_COUNT(!vw_editor_gap_open(ed), "gap closed by clicks");
 	vw_glfw_key(gw, GLFW_KEY_1, 0, GLFW_PRESS, 0);
 	vw_editor_project(ed, 14, w, h, &x, &y);
 	vw_glfw_cursor_pos(gw, x, y);
 	vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
-	CHECK(vw_editor_point_deleted(ed, 14), "click deletes 14");
+	CHECK_COUNT(vw_editor_point_deleted(ed, 14), "click deletes 14");
 	vw_glfw_key(gw, GLFW_KEY_Z, 0, GLFW_PRESS, GLFW_MOD_CONTROL);
-	CHECK(!vw_editor_point_deleted(ed, 14), "Ctrl+Z undoes");
+	CHECK_COUNT(!vw_editor_point_deleted(ed, 14), "Ctrl+Z undoes");
 	vw_glfw_key(gw, GLFW_KEY_U, 0, GLFW_PRESS, 0);
-	CHECK(vw_editor_gap_open(ed), "U undoes the closing line");
+	CHECK_COUNT(vw_editor_gap_open(ed), "U undoes the closing line");
 	vw_glfw_key(gw, GLFW_KEY_E, 0, GLFW_PRESS, 0);
-	CHECK(vw_editor_window_state(ew) == 0 &&
+	CHECK_COUNT(vw_editor_window_state(ew) == 0 &&
 		      strstr(vw_editor_message(ed), "cannot save"),
 	      "E with an open gap: %s", vw_editor_message(ed));
 	vw_glfw_key(gw, GLFW_KEY_4, 0, GLFW_PRESS, 0);
@@ -1218,7 +1209,7 @@ static int t_window_editor(void)
 	vw_glfw_mouse_button(gw, GLFW_MOUSE_BUTTON_LEFT, GLFW_PRESS, 0);
 	REQUIRE(vw_editor_window_draw(ew) == 0, "draw");
 	vw_glfw_key(gw, GLFW_KEY_E, 0, GLFW_PRESS, 0);
-	CHECK(vw_editor_window_state(ew) == 1, "E saves: %s",
+	CHECK_COUNT(vw_editor_window_state(ew) == 1, "E saves: %s",
 	      vw_editor_message(ed));
 	free(img);
 	vw_editor_window_close(ew);
@@ -1250,9 +1241,9 @@ static int t_window_preview(void)
 	f.n_marks = 1;
 	f.status = "1 DOT";
 	for (i = 0; i < 3; i++)
-		CHECK(vw_preview_window_show(pw, &f) == 0, "frame %d", i);
+		CHECK_COUNT(vw_preview_window_show(pw, &f) == 0, "frame %d", i);
 	vw_glfw_key(vw_preview_window_glfw(pw), GLFW_KEY_Q, 0, GLFW_PRESS, 0);
-	CHECK(vw_preview_window_show(pw, &f) == 1, "Q closes");
+	CHECK_COUNT(vw_preview_window_show(pw, &f) == 1, "Q closes");
 	vw_preview_window_close(pw);
 	return failures != 0;
 }
