@@ -200,9 +200,11 @@ static inline float px_diff(const cvw_image *d, const cvw_image *a, int x,
  * time in SSE2 (16-bit differences, one compare, one movemask).
  */
 static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
-		     const int16_t *T16, const int32_t *T32, const uint8_t *T8,
-		     uint64_t *m)
+		     const struct rec_work *wk, uint64_t *m)
 {
+	const int16_t *T16 = wk->thr_i16;
+	const int32_t *T32 = wk->thr_int;
+	const uint8_t *T8 = wk->thr_fast ? wk->thr_u8 : NULL;
 	int x = 0;
 
 	memset(m, 0, (((size_t)w + 63) / 64) * sizeof(*m));
@@ -260,7 +262,39 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 							(size_t)y * d->stride);
 		const uint16_t *pa = a ? (const uint16_t *)((const uint8_t *)a->data +
 							    (size_t)y * a->stride) : NULL;
+#ifdef __SSE2__
+		/*
+		 * Thresholds T >= 0: d - a > T exactly when the saturated
+		 * d - a exceeds min(T, 65535) as unsigned words (compared
+		 * signed, both offset by 0x8000), 8 pixels at a time
+		 */
+		const __m128i bias = _mm_set1_epi16((int16_t)0x8000);
 
+		for (; wk->thr_fast && x + 64 <= w; x += 64) {
+			uint64_t word = 0;
+			int k;
+
+			for (k = 0; k < 64; k += 16) {
+				__m128i d0 = _mm_loadu_si128((const __m128i *)(pd + x + k));
+				__m128i d1 = _mm_loadu_si128((const __m128i *)(pd + x + k + 8));
+				__m128i t0 = _mm_loadu_si128((const __m128i *)(wk->thr_w16 + x + k));
+				__m128i t1 = _mm_loadu_si128((const __m128i *)(wk->thr_w16 + x + k + 8));
+				__m128i g0, g1;
+
+				if (pa) {
+					d0 = _mm_subs_epu16(d0, _mm_loadu_si128(
+								    (const __m128i *)(pa + x + k)));
+					d1 = _mm_subs_epu16(d1, _mm_loadu_si128(
+								    (const __m128i *)(pa + x + k + 8)));
+				}
+				g0 = _mm_cmpgt_epi16(_mm_xor_si128(d0, bias), t0);
+				g1 = _mm_cmpgt_epi16(_mm_xor_si128(d1, bias), t1);
+				word |= (uint64_t)(unsigned)_mm_movemask_epi8(
+						_mm_packs_epi16(g0, g1)) << k;
+			}
+			m[x >> 6] = word;
+		}
+#endif
 		for (; x < w; x++)
 			if ((int32_t)pd[x] - (pa ? (int32_t)pa[x] : 0) > T32[x])
 				m[x >> 6] |= (uint64_t)1 << (x & 63);
@@ -569,7 +603,7 @@ static int run_add(rec_session *s, struct rec_work *w, const cvw_image *d,
 
 /*
  * The 8-bit thresholds of the current rows as bytes T + 1 (row_mask's
- * byte path), if every one lies in [0, 254]; thr_u8_ok says whether.
+ * byte path), if every one lies in [0, 254]; thr_fast says whether.
  */
 static void thr_bytes(struct rec_work *wk, int w)
 {
@@ -608,7 +642,25 @@ static void thr_bytes(struct rec_work *wk, int w)
 		hi = t > hi ? t : hi;
 		wk->thr_u8[x] = (uint8_t)(t < 0 ? 0 : t > 254 ? 255 : t + 1);
 	}
-	wk->thr_u8_ok = lo >= 0 && hi <= 254;
+	wk->thr_fast = lo >= 0 && hi <= 254;
+}
+
+/*
+ * The 16-bit thresholds of the current rows as row_mask's offset words
+ * (min(T, 65535) ^ 0x8000), if every one is at least 0; thr_fast says
+ * whether.
+ */
+static void thr_words(struct rec_work *wk, int w)
+{
+	int x, ok = 1;
+
+	for (x = 0; x < w; x++) {
+		const int32_t t = wk->thr_int[x];
+
+		ok &= t >= 0;
+		wk->thr_w16[x] = (uint16_t)((t > 65535 ? 65535 : t < 0 ? 0 : t) ^ 0x8000);
+	}
+	wk->thr_fast = ok;
 }
 
 /*
@@ -625,7 +677,7 @@ static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
 
 	wk->n_runs = 0;
 	wk->full = 0;
-	wk->thr_u8_ok = 0;
+	wk->thr_fast = 0;
 	for (y = wk->y0; y < wk->y1; y++) {
 		const float *A, *B;
 		size_t cur0 = wk->run0 + wk->n_runs, p = prev0;
@@ -685,9 +737,10 @@ static void segment(rec_session *s, struct rec_work *wk, const cvw_image *d,
 			}
 			if (d->depth == 8)
 				thr_bytes(wk, w);
+			else
+				thr_words(wk, w);
 		}
-		row_mask(d, a, y, w, wk->thr_i16, wk->thr_int,
-			 wk->thr_u8_ok ? wk->thr_u8 : NULL, wk->mask);
+		row_mask(d, a, y, w, wk, wk->mask);
 		for (wi = 0; wi < nw; wi++) {
 			uint64_t word = wk->mask[wi];
 

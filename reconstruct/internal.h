@@ -97,8 +97,10 @@ struct rec_work {
 	float *samp;          /* samples of one tile (16-bit frames) */
 	int32_t *thr_int;     /* w: integer threshold of the current rows */
 	int16_t *thr_i16;     /* w: the same for 8-bit frames */
-	uint8_t *thr_u8;      /* w: threshold + 1 of 8-bit frames, if thr_u8_ok */
-	int thr_u8_ok;        /* every threshold of the rows in [0, 254] */
+	uint8_t *thr_u8;      /* w: threshold + 1 of 8-bit frames, if thr_fast */
+	uint16_t *thr_w16;    /* w: min(threshold, 65535) ^ 0x8000 of 16-bit frames, if thr_fast */
+	int thr_fast;         /* the rows' thresholds allow the fast compare:
+			       * 8-bit all in [0, 254], 16-bit all >= 0 */
 	uint64_t *mask;       /* (w + 63) / 64 words: above-threshold bits of a row */
 	size_t run0, n_runs;  /* the band's runs: runs[run0, run0 + n_runs) */
 	size_t run_room;      /* the most the band may hold */

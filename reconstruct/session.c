@@ -109,13 +109,14 @@ static int work_alloc(const rec_session *s, struct rec_work *w)
 	w->thr_int = malloc((size_t)s->w * sizeof(*w->thr_int));
 	w->thr_i16 = malloc((size_t)s->w * sizeof(*w->thr_i16));
 	w->thr_u8 = malloc((size_t)s->w + 16);
+	w->thr_w16 = malloc(((size_t)s->w + 8) * sizeof(*w->thr_w16));
 	w->mask = malloc(((size_t)s->w + 63) / 64 * sizeof(*w->mask));
 	w->ring = malloc(s->ring_cap * sizeof(*w->ring));
 	w->ring_set = malloc(REC_RING_CACHE * sizeof(*w->ring_set));
 	w->win = malloc((size_t)REC_WIN_MAX * ((REC_WIN_MAX + 3) & ~3) *
 			sizeof(*w->win));
-	if (!w->samp || !w->thr_int || !w->thr_i16 || !w->thr_u8 || !w->mask || !w->ring ||
-	    !w->ring_set || !w->win)
+	if (!w->samp || !w->thr_int || !w->thr_i16 || !w->thr_u8 || !w->thr_w16 ||
+	    !w->mask || !w->ring || !w->ring_set || !w->win)
 		return -ENOMEM;
 	for (i = 0; i < REC_RING_CACHE; i++) {
 		w->ring_set[i].rr = -1;
@@ -130,6 +131,7 @@ static void work_free(struct rec_work *w)
 	free(w->thr_int);
 	free(w->thr_i16);
 	free(w->thr_u8);
+	free(w->thr_w16);
 	free(w->mask);
 	free(w->ring);
 	free(w->ring_set);

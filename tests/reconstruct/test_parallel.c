@@ -8,9 +8,10 @@
  * and a session can go back to serial. Also the runner's bad arguments,
  * a frame whose above-threshold runs crowd into one band (more than its
  * share of the run capacity: the pass runs again as one band), and an
- * ambient frame 20 levels brighter than the projector frame's ambient
- * (8-bit scans): the thresholds fall below 0, so the threshold pass takes
- * its 16-bit compare instead of the byte one, and must find the same dots.
+ * ambient frame brighter than the projector frame's ambient (by 20 levels
+ * of an 8-bit scan, 400 of a 16-bit one): the thresholds fall below 0, so
+ * the threshold pass takes its exact compare instead of the saturated one
+ * (bytes or words), and must find the same dots.
  *
  *   test_rec_parallel CALIB.yml SCAN_DIR
  */
@@ -121,7 +122,7 @@ static void reverse_run(void *ctx, rec_job_fn job, void *arg, unsigned n)
  * quarter of that. Detection must count the same blobs as serially.
  */
 /*
- * The scan with its ambient frame made 20 levels brighter: the same dots
+ * The scan with its ambient frame made brighter by an offset: the same dots
  * (a constant offset of the difference cancels in the background), to
  * within the rounding of the interpolated background.
  */
@@ -135,19 +136,26 @@ static int brighter_ambient(rec_session *s, const cvw_image *dots,
 	double worst = 0;
 	int x, y, ret;
 
-	if (amb->depth != 8)
-		return 0;
-	CHECK(!cvw_image_new(amb->width, amb->height, 8, &a2), "out of memory");
+	/* 20 levels of an 8-bit frame, 400 of a 16-bit one: far more than the noise */
+	const unsigned off = amb->depth == 8 ? 20 : 400, top = amb->depth == 8 ? 255 : 65535;
+
+	CHECK(!cvw_image_new(amb->width, amb->height, amb->depth, &a2), "out of memory");
 	for (y = 0; y < amb->height; y++) {
 		const uint8_t *src = (const uint8_t *)amb->data + (size_t)y * amb->stride;
 		uint8_t *dst = (uint8_t *)a2.data + (size_t)y * a2.stride;
 
 		for (x = 0; x < amb->width; x++) {
-			n_sat += src[x] > 235;
-			dst[x] = (uint8_t)(src[x] > 235 ? 255 : src[x] + 20);
+			unsigned v = amb->depth == 8 ? src[x] : ((const uint16_t *)src)[x];
+
+			n_sat += v > top - off;
+			v = v > top - off ? top : v + off;
+			if (amb->depth == 8)
+				dst[x] = (uint8_t)v;
+			else
+				((uint16_t *)dst)[x] = (uint16_t)v;
 		}
 	}
-	CHECK(n_sat == 0, "%zu ambient pixels above 235: the offset would clip", n_sat);
+	CHECK(n_sat == 0, "%zu ambient pixels above %u: the offset would clip", n_sat, top - off);
 	ret = rec_detect(s, dots, &a2, &r, err, sizeof(err));
 	CHECK(!ret, "brighter ambient: %s", err);
 	CHECK(r.n_dots == ref->n_dots, "brighter ambient: %zu dots, %zu with the real one",
