@@ -302,19 +302,18 @@ static void row_mask(const cvw_image *d, const cvw_image *a, int y, int w,
 }
 
 /*
- * Median and median absolute deviation (unscaled) of the n differences of
- * 8-bit frames, integers in [-255, 255], counted in hist (value + 255):
- * the same values as selecting them, without the selection's
- * unpredictable branches.
+ * Median and median absolute deviation (unscaled) of n integer values
+ * counted in hist[0..510] (bin b holds the value base + b; the bins below
+ * lo are empty): the same values as selecting them, without the
+ * selection's unpredictable branches.
  */
-static void hist_median_mad8(const uint16_t *hist, size_t n, int lo, float *med,
-			     float *mad)
+static void hist_median_mad(const uint16_t *hist, size_t n, int lo, int base,
+			    float *med, float *mad)
 {
 	const size_t k = n / 2;
 	size_t c = 0;
 	int b, r;
 
-	/* lo: no value in the bins below */
 	for (b = lo; b < 510; b++) {
 		c += hist[b];
 		if (c > k)
@@ -326,7 +325,7 @@ static void hist_median_mad8(const uint16_t *hist, size_t n, int lo, float *med,
 		r++;
 		c += (b - r >= 0 ? hist[b - r] : 0) + (b + r <= 510 ? hist[b + r] : 0);
 	}
-	*med = (float)(b - 255);
+	*med = (float)(b + base);
 	*mad = (float)r;
 }
 
@@ -396,17 +395,33 @@ static void background(rec_session *s, const cvw_image *d, const cvw_image *a,
 					hist[lo]++;
 					n++;
 				}
-				hist_median_mad8(hist, n, lo, &med, &mad);
+				hist_median_mad(hist, n, lo, -255, &med, &mad);
 			} else {
+				float vlo = INFINITY, vhi = -INFINITY;
+
 				for (y = y0 + step / 2; y < y1; y += step)
-					for (x = x0 + step / 2; x < x1; x += step)
-						samp[n++] = px_diff(d, a, x, y);
+					for (x = x0 + step / 2; x < x1; x += step) {
+						const float v = px_diff(d, a, x, y);
+
+						samp[n++] = v;
+						vlo = v < vlo ? v : vlo;
+						vhi = v > vhi ? v : vhi;
+					}
 				if (!n)
-					samp[n++] = px_diff(d, a, x0, y0);
-				med = rec_select(samp, n, n / 2);
-				for (i = 0; i < n; i++)
-					samp[i] = fabsf(samp[i] - med);
-				mad = rec_select(samp, n, n / 2);
+					vlo = vhi = samp[n++] = px_diff(d, a, x0, y0);
+				if (vhi - vlo <= 510) {
+					/* the samples (integers) within 511 bins: counted */
+					uint16_t hist[511] = { 0 };
+
+					for (i = 0; i < n; i++)
+						hist[(int)(samp[i] - vlo)]++;
+					hist_median_mad(hist, n, 0, (int)vlo, &med, &mad);
+				} else {
+					med = rec_select(samp, n, n / 2);
+					for (i = 0; i < n; i++)
+						samp[i] = fabsf(samp[i] - med);
+					mad = rec_select(samp, n, n / 2);
+				}
 			}
 			mad *= 1.4826f;
 			if (mad < s->o.min_noise)
