@@ -1120,6 +1120,39 @@ static void window_load(const rec_session *s, float *win, const cvw_image *d,
 		}
 		goto blended;
 	}
+	if (d->depth == 16 && W <= 16 && cx - R >= 0 && cy - R >= 0 &&
+	    cy + R < s->h && cx - R + 16 <= s->w) {
+		/*
+		 * The same for a 16-bit frame: four differences at a time in
+		 * 32-bit lanes (the lanes past the window hold pixels too)
+		 */
+		const __m128i z = _mm_setzero_si128();
+		const __m128 vb = _mm_set1_ps((float)b);
+		const uint8_t *pd = (const uint8_t *)d->data +
+				    (size_t)(cy - R) * d->stride + 2 * (size_t)(cx - R);
+		const uint8_t *pa = a ? (const uint8_t *)a->data +
+					(size_t)(cy - R) * a->stride + 2 * (size_t)(cx - R) :
+				      NULL;
+		float *row = win;
+
+		for (y = 0; y < W; y++, pd += d->stride, row += WS) {
+			int j;
+
+			for (j = 0; j < WS / 4; j++) {
+				__m128i v = _mm_unpacklo_epi16(
+					_mm_loadl_epi64((const __m128i *)(pd + 8 * j)), z);
+
+				if (pa)
+					v = _mm_sub_epi32(v, _mm_unpacklo_epi16(_mm_loadl_epi64(
+									(const __m128i *)(pa + 8 * j)),
+								z));
+				_mm_storeu_ps(row + 4 * j, _mm_sub_ps(_mm_cvtepi32_ps(v), vb));
+			}
+			if (pa)
+				pa += a->stride;
+		}
+		goto blended;
+	}
 #endif
 	for (y = 0; y < W; y++) {
 		int yy = cy - R + y;
