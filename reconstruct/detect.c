@@ -1316,24 +1316,41 @@ static size_t ring_samples(const rec_session *s, struct rec_work *w,
 			}
 		return n;
 	}
-	if (inside && d->depth == 8 && (!a || a->stride == d->stride) &&
+	if (inside && (d->depth == 8 || d->stride % 2 == 0) &&
+	    (!a || a->stride == d->stride) &&
 	    d->stride <= INT32_MAX / (REC_RING_R + 1)) {
-		/* the usual case: offsets in the frames' rows kept with the ring */
-		const uint8_t *pd = (const uint8_t *)d->data + (size_t)cy * d->stride + cx;
-		const uint8_t *pa = a ? (const uint8_t *)a->data + (size_t)cy * a->stride + cx :
-				      NULL;
+		/*
+		 * the usual case: offsets in the frames' rows (in pixels)
+		 * kept with the ring
+		 */
+		const size_t row = d->depth == 8 ? d->stride : d->stride / 2;
+		const uint8_t *rd = (const uint8_t *)d->data + (size_t)cy * d->stride;
+		const uint8_t *ra = a ? (const uint8_t *)a->data + (size_t)cy * a->stride : NULL;
 
-		if (rg->stride != d->stride) {
+		if (rg->stride != row) {
 			for (k = 0; k < (size_t)rg->n; k++)
-				rg->off[k] = (int32_t)(rg->dy[k] * (ptrdiff_t)d->stride + rg->dx[k]);
-			rg->stride = d->stride;
+				rg->off[k] = (int32_t)(rg->dy[k] * (ptrdiff_t)row + rg->dx[k]);
+			rg->stride = row;
 		}
-		if (pa)
-			for (k = 0; k < (size_t)rg->n; k++)
-				w->ring[k] = (float)((int)pd[rg->off[k]] - (int)pa[rg->off[k]]);
+		/* the samples, for pixels of the given type */
+#define RING_GATHER(type)                                                            \
+	do {                                                                         \
+		const type *pd = (const type *)rd + cx;                              \
+		const type *pa = ra ? (const type *)ra + cx : NULL;                  \
+                                                                                     \
+		if (pa)                                                              \
+			for (k = 0; k < (size_t)rg->n; k++)                          \
+				w->ring[k] = (float)((int)pd[rg->off[k]] -           \
+						     (int)pa[rg->off[k]]);           \
+		else                                                                 \
+			for (k = 0; k < (size_t)rg->n; k++)                          \
+				w->ring[k] = (float)pd[rg->off[k]];                  \
+	} while (0)
+		if (d->depth == 8)
+			RING_GATHER(uint8_t);
 		else
-			for (k = 0; k < (size_t)rg->n; k++)
-				w->ring[k] = (float)pd[rg->off[k]];
+			RING_GATHER(uint16_t);
+#undef RING_GATHER
 		return (size_t)rg->n;
 	}
 	if (inside && d->depth == 8) {

@@ -71,7 +71,7 @@ struct rec_ring {
 	int lo, hi, rr, par; /* dx^2 + dy^2 in [lo, hi], |dx|, |dy| <= rr */
 	int n;
 	int8_t dx[REC_RING_MAX], dy[REC_RING_MAX];
-	size_t stride;                /* the row stride off[] is for (0: none yet) */
+	size_t stride;                /* the row length in pixels off[] is for (0: none yet) */
 	int32_t off[REC_RING_MAX];    /* dy * stride + dx */
 };
 
