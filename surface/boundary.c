@@ -294,9 +294,11 @@ static int find_crossing(const surf_point *p, const uint32_t *seq, size_t h,
 		}
 	}
 	for (i = 0; i < h && !found; i++) {
-		double A[4];
+		double own[4];
+		const double *A = box ? box + 4 * i : own;
 
-		seg_box(p, seq[i], seq[(i + 1) % h], A);
+		if (!box)
+			seg_box(p, seq[i], seq[(i + 1) % h], own);
 		for (j = i + 1; j < h; j++) {
 			double tmp[4];
 			const double *B = box ? box + 4 * j : tmp;
